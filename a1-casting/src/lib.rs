@@ -1,0 +1,58 @@
+//! # Assignment 1: ray casting
+//!
+//! What this stage adds to `common`:
+//! * [`sphere`]: ray/sphere intersection without catastrophic cancellation;
+//! * [`triangle`]: the course's barycentric (Cramer) method, and the watertight test
+//!   the renderer uses;
+//! * [`surface`]: turning the closest candidate into a full hit (normals, uv,
+//!   transforms into world space);
+//! * [`brute_force`]: the closest hit over all objects, by testing them all;
+//! * [`flat`]: flat colour C on a hit, background B on a miss.
+//!
+//! Object transforms already work here: rays go to object space (keeping t),
+//! normals come back by the inverse transpose.
+//!
+//! Start reading at [`pipeline`], which plugs these into the shared render loop.
+
+pub mod brute_force;
+pub mod flat;
+pub mod sphere;
+pub mod surface;
+pub mod triangle;
+
+use common::camera::Camera;
+use common::cli::{NoFlags, Stage, StageOutput};
+use common::render::{PixelCenter, Pipeline, RenderOptions, RenderOutput, World};
+use common::scene::Scene;
+
+use crate::brute_force::BruteForce;
+use crate::flat::FlatColor;
+
+/// The assignment-1 pipeline: brute-force intersection, one ray through each pixel
+/// centre, flat colour.
+///
+/// # Errors
+/// When the scene's camera is impossible at its resolution.
+pub fn pipeline(scene: &Scene) -> Result<Pipeline<'_, BruteForce<'_>, PixelCenter, FlatColor>, String> {
+    let camera = Camera::new(scene.camera, scene.settings.width, scene.settings.height)?;
+    Ok(Pipeline { world: World { scene, aggregate: BruteForce::new(scene) }, camera, sampler: PixelCenter, integrator: FlatColor })
+}
+
+/// Renders `scene` with this stage.
+///
+/// # Errors
+/// As [`pipeline`], or if the render threads cannot start.
+pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<RenderOutput, String> {
+    pipeline(scene)?.render(opts)
+}
+
+/// This stage on the shared command line.
+pub struct A1Casting;
+
+impl Stage for A1Casting {
+    type Flags = NoFlags;
+
+    fn render(scene: &Scene, _flags: &NoFlags, opts: &RenderOptions) -> Result<StageOutput, String> {
+        Ok(StageOutput { output: render(scene, opts)?, seconds_build: 0.0 })
+    }
+}

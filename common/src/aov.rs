@@ -1,0 +1,138 @@
+//! AOVs ("arbitrary output variables"): per-pixel facts about the primary hit,
+//! written as EXR images beside the render.
+//!
+//! * `depth`: t along the unit primary ray (+inf on a miss);
+//! * `normal`: the unit geometric normal, facing the camera (0 on a miss);
+//! * `id`: the index of the hit object in scene order, an exact integer (−1 on a miss).
+//!
+//! They come from a separate ray through each pixel centre, traced only when asked
+//! for, so a render without AOVs pays nothing for them.
+
+use std::path::{Path, PathBuf};
+
+use rayon::prelude::*;
+
+use crate::camera::Camera;
+use crate::image::{Channel, Image, ImageError};
+use crate::math::Vec3;
+use crate::render::{Aggregate, World};
+use crate::stats::RayStats;
+
+/// Which AOVs to produce.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct AovSet {
+    /// t of the primary hit.
+    pub depth: bool,
+    /// Geometric normal of the primary hit.
+    pub normal: bool,
+    /// Object index of the primary hit.
+    pub id: bool,
+}
+
+impl AovSet {
+    /// The names accepted by [`AovSet::parse`].
+    pub const NAMES: [&'static str; 3] = ["depth", "normal", "id"];
+
+    /// Parses a comma-separated list such as `depth,normal,id`.
+    ///
+    /// # Errors
+    /// On a name that is not an AOV, saying which names are.
+    pub fn parse(list: &str) -> Result<Self, String> {
+        let mut set = Self::default();
+        for name in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+            match name {
+                "depth" => set.depth = true,
+                "normal" => set.normal = true,
+                "id" => set.id = true,
+                other => return Err(format!("unknown AOV `{other}`; the AOVs are {}", Self::NAMES.join(", "))),
+            }
+        }
+        Ok(set)
+    }
+
+    /// True when no AOV is requested.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        !(self.depth || self.normal || self.id)
+    }
+}
+
+/// The AOV images of one render (those not requested are `None`).
+#[derive(Debug, Default)]
+pub struct AovBuffers {
+    /// Depth (t along the unit camera ray).
+    pub depth: Option<Channel>,
+    /// Geometric normal.
+    pub normal: Option<Image>,
+    /// Object index.
+    pub id: Option<Channel>,
+}
+
+impl AovBuffers {
+    /// Traces one ray through every pixel centre and records the requested AOVs.
+    pub fn render<A: Aggregate>(set: &AovSet, camera: &Camera, world: &World<'_, A>) -> Self {
+        let (w, h) = (camera.width(), camera.height());
+        let samples: Vec<(f32, Vec3, f32)> = (0..w * h)
+            .into_par_iter()
+            .map(|i| {
+                let ray = camera.ray((i % w) as f32, (i / w) as f32);
+                match world.intersect(&ray, &mut RayStats::default()) {
+                    Some(hit) => (hit.t, hit.geometric_normal, hit.object as f32),
+                    None => (f32::INFINITY, Vec3::ZERO, -1.0),
+                }
+            })
+            .collect();
+        Self {
+            depth: set.depth.then(|| Channel::from_values(w, h, samples.iter().map(|s| s.0).collect())),
+            normal: set.normal.then(|| Image::from_pixels(w, h, samples.iter().map(|s| s.1).collect())),
+            id: set.id.then(|| Channel::from_values(w, h, samples.iter().map(|s| s.2).collect())),
+        }
+    }
+
+    /// Writes each AOV to `<output stem>.<name>.exr` beside `output`, returning the paths.
+    ///
+    /// # Errors
+    /// When a file cannot be written.
+    pub fn write_beside(&self, output: &Path) -> Result<Vec<PathBuf>, ImageError> {
+        let mut written = Vec::new();
+        let path = |name: &str| aov_path(output, name);
+        if let Some(d) = &self.depth {
+            d.write_exr(&path("depth"))?;
+            written.push(path("depth"));
+        }
+        if let Some(n) = &self.normal {
+            n.write_exr(&path("normal"))?;
+            written.push(path("normal"));
+        }
+        if let Some(id) = &self.id {
+            id.write_exr(&path("id"))?;
+            written.push(path("id"));
+        }
+        Ok(written)
+    }
+}
+
+/// `out.png` + `depth` → `out.depth.exr`.
+#[must_use]
+pub fn aov_path(output: &Path, name: &str) -> PathBuf {
+    let stem = output.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "render".into());
+    output.with_file_name(format!("{stem}.{name}.exr"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parse_lists() {
+        let s = AovSet::parse("depth, id").unwrap();
+        assert!(s.depth && s.id && !s.normal);
+        assert!(AovSet::parse("").unwrap().is_empty());
+        assert!(AovSet::parse("depth,colour").unwrap_err().contains("unknown AOV `colour`"));
+    }
+
+    #[test]
+    fn paths_sit_beside_the_output() {
+        assert_eq!(aov_path(Path::new("dir/out.png"), "depth"), PathBuf::from("dir/out.depth.exr"));
+    }
+}

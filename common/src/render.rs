@@ -1,0 +1,181 @@
+//! The render loop, the only one in the workspace, and its three plug points.
+//!
+//! A stage builds a [`Pipeline`] from
+//! * an [`Aggregate`]: how rays find their closest hit (a1 brute force, a3 a BVH);
+//! * a [`PixelSampler`]: which image-plane points a pixel's colour is made of
+//!   ([`PixelCenter`] until a4 supersamples);
+//! * an [`Integrator`]: what colour a ray returns given its hit (a1 flat colour,
+//!   a2 Phong, a5 Whitted recursion).
+//!
+//! The loop hands rows to rayon and computes every pixel from its own inputs only,
+//! so the image is bit-identical for any thread count and any scheduling; the
+//! statistics are integer counts summed per row, exact in any order.
+
+use std::time::Instant;
+
+use indicatif::{ParallelProgressIterator, ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+
+use crate::aov::{AovBuffers, AovSet};
+use crate::camera::Camera;
+use crate::color::Rgb;
+use crate::image::Image;
+use crate::ray::{Hit, Ray};
+use crate::scene::Scene;
+use crate::stats::RayStats;
+
+/// How the scene is intersected.
+pub trait Aggregate: Sync {
+    /// The closest hit along `ray` with 0 < t < `t_max`, if any.
+    fn intersect(&self, ray: &Ray, t_max: f32, stats: &mut RayStats) -> Option<Hit>;
+
+    /// Whether anything lies along `ray` with 0 < t < `t_max` (an any-hit query;
+    /// an aggregate may stop at the first hit it finds).
+    fn occluded(&self, ray: &Ray, t_max: f32, stats: &mut RayStats) -> bool {
+        self.intersect(ray, t_max, stats).is_some()
+    }
+}
+
+/// The scene as the integrator sees it: the description and its aggregate.
+pub struct World<'s, A> {
+    /// The scene description (materials, lights, background…).
+    pub scene: &'s Scene,
+    /// The intersection structure built over the scene's objects.
+    pub aggregate: A,
+}
+
+impl<A: Aggregate> World<'_, A> {
+    /// Closest hit of `ray` in the scene.
+    #[inline]
+    pub fn intersect(&self, ray: &Ray, stats: &mut RayStats) -> Option<Hit> {
+        self.aggregate.intersect(ray, f32::INFINITY, stats)
+    }
+}
+
+/// What a ray returns.
+pub trait Integrator<A: Aggregate>: Sync {
+    /// The colour arriving along `ray`, whose closest hit is `hit` (`None` when the
+    /// ray leaves the scene). `depth` is 0 for camera rays; recursive integrators
+    /// trace further rays through `world`.
+    fn shade(&self, ray: &Ray, hit: Option<&Hit>, depth: u32, world: &World<'_, A>, stats: &mut RayStats) -> Rgb;
+}
+
+/// Where a pixel's rays go.
+pub trait PixelSampler: Sync {
+    /// The colour of pixel (`j`, `k`), made from `trace(x, y)` calls at image-plane
+    /// points in pixel units (integers are pixel centres, see [`Camera::ray`]).
+    fn sample_pixel<F: FnMut(f32, f32) -> Rgb>(&self, j: u32, k: u32, trace: F) -> Rgb;
+}
+
+/// One ray through the centre of each pixel: the course's sampler until a4.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PixelCenter;
+
+impl PixelSampler for PixelCenter {
+    #[inline]
+    fn sample_pixel<F: FnMut(f32, f32) -> Rgb>(&self, j: u32, k: u32, mut trace: F) -> Rgb {
+        trace(j as f32, k as f32)
+    }
+}
+
+/// Everything a render needs: the world, the camera and the two strategies.
+pub struct Pipeline<'s, A, S, I> {
+    /// Scene and aggregate.
+    pub world: World<'s, A>,
+    /// The camera, at the output resolution.
+    pub camera: Camera,
+    /// The pixel sampler.
+    pub sampler: S,
+    /// The integrator.
+    pub integrator: I,
+}
+
+/// Options of one render that are not part of the scene.
+#[derive(Clone, Debug, Default)]
+pub struct RenderOptions {
+    /// Worker threads; `None` uses every core.
+    pub threads: Option<usize>,
+    /// Extra per-pixel images to produce.
+    pub aovs: AovSet,
+    /// Draw a progress bar on stderr (only when stderr is a terminal).
+    pub progress: bool,
+}
+
+/// What a render produces.
+pub struct RenderOutput {
+    /// The image, linear RGB.
+    pub image: Image,
+    /// The requested AOVs.
+    pub aovs: AovBuffers,
+    /// Counters, summed over all threads.
+    pub stats: RayStats,
+    /// Wall time of the render, in seconds.
+    pub seconds: f64,
+    /// How many threads rendered.
+    pub threads: usize,
+}
+
+impl<A: Aggregate, S: PixelSampler, I: Integrator<A>> Pipeline<'_, A, S, I> {
+    /// The colour of the camera ray through image-plane point (x, y).
+    #[inline]
+    pub fn trace_primary(&self, x: f32, y: f32, stats: &mut RayStats) -> Rgb {
+        let ray = self.camera.ray(x, y);
+        stats.rays_primary += 1;
+        let hit = self.world.intersect(&ray, stats);
+        stats.hits_primary += u64::from(hit.is_some());
+        let c = self.integrator.shade(&ray, hit.as_ref(), 0, &self.world, stats);
+        stats.non_finite_samples += u64::from(!c.is_finite());
+        c
+    }
+
+    /// The colour of pixel (j, k).
+    #[inline]
+    pub fn pixel(&self, j: u32, k: u32, stats: &mut RayStats) -> Rgb {
+        self.sampler.sample_pixel(j, k, |x, y| self.trace_primary(x, y, stats))
+    }
+
+    /// Renders the image (and the requested AOVs) in parallel.
+    ///
+    /// # Errors
+    /// Only if the thread pool cannot be created.
+    pub fn render(&self, opts: &RenderOptions) -> Result<RenderOutput, String> {
+        let threads = opts.threads.unwrap_or_else(rayon::current_num_threads).max(1);
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| format!("cannot start {threads} render threads: {e}"))?;
+        let (w, h) = (self.camera.width(), self.camera.height());
+        let start = Instant::now();
+        let mut image = Image::new(w, h);
+        let bar = if opts.progress { ProgressBar::new(u64::from(h)) } else { ProgressBar::hidden() };
+        bar.set_style(
+            ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} rows, eta {eta}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        let stats = pool.install(|| {
+            image
+                .pixels_mut()
+                .par_chunks_mut(w as usize)
+                .enumerate()
+                .progress_with(bar.clone())
+                .map(|(k, row)| {
+                    let mut stats = RayStats::default();
+                    for (j, px) in row.iter_mut().enumerate() {
+                        *px = self.pixel(j as u32, k as u32, &mut stats);
+                    }
+                    stats
+                })
+                .reduce(RayStats::default, |mut a, b| {
+                    a += b;
+                    a
+                })
+        });
+        let aovs = if opts.aovs.is_empty() {
+            AovBuffers::default()
+        } else {
+            pool.install(|| AovBuffers::render(&opts.aovs, &self.camera, &self.world))
+        };
+        bar.finish_and_clear();
+        Ok(RenderOutput { image, aovs, stats, seconds: start.elapsed().as_secs_f64(), threads })
+    }
+}

@@ -1,0 +1,308 @@
+//! The one scene description every stage renders.
+//!
+//! It holds everything any stage can use — lights (a2), mirror and glass
+//! materials (a5, a6), textures (a7) — so that every stage renders every scene and
+//! reports once what it ignores. Loaders for the formats live beside it:
+//! [`toml_format`] (the native format), [`smf`] and [`obj`] meshes, and [`generate`]d meshes.
+
+pub mod error;
+pub mod generate;
+pub mod obj;
+pub mod smf;
+pub mod toml_format;
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use crate::camera::CameraSpec;
+use crate::color::Rgb;
+use crate::math::{Vec2, Vec3};
+use crate::transform::Transform;
+
+pub use error::SceneError;
+
+/// A complete scene.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// Where the scene came from (for messages); `None` for the embedded default.
+    pub source: Option<PathBuf>,
+    /// Camera placement.
+    pub camera: CameraSpec,
+    /// Image size and recursion limits.
+    pub settings: RenderSettings,
+    /// Colour B of rays that hit nothing.
+    pub background: Rgb,
+    /// Ambient light Ia.
+    pub ambient: Rgb,
+    /// The material table; objects refer to it by index.
+    pub materials: Vec<Material>,
+    /// Lights (invisible to camera rays).
+    pub lights: Vec<Light>,
+    /// The objects, in scene order: `Hit::object` indexes this list.
+    pub objects: Vec<Object>,
+}
+
+/// Image size and the limits of the ray tree.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RenderSettings {
+    /// Image width in pixels.
+    pub width: u32,
+    /// Image height in pixels.
+    pub height: u32,
+    /// Depth at which a ray returns local shading only (the primary ray has depth 0).
+    pub max_depth: u32,
+    /// Secondary rays whose weight falls below this are not traced.
+    pub min_weight: f32,
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        Self { width: 512, height: 512, max_depth: 5, min_weight: 1e-4 }
+    }
+}
+
+/// A surface's material: DESIGN §5's fields, all present from the start.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Material {
+    /// The material's name (from the scene file or MTL).
+    pub name: String,
+    /// Surface colour C.
+    pub color: Rgb,
+    /// Ambient coefficient ka.
+    pub ka: f32,
+    /// Diffuse coefficient kd.
+    pub kd: f32,
+    /// Specular coefficient ks.
+    pub ks: f32,
+    /// Specular colour Cs.
+    pub specular_color: Rgb,
+    /// Phong exponent n.
+    pub shininess: f32,
+    /// Mirror reflection weight kr.
+    pub kr: Rgb,
+    /// Transmission weight kt.
+    pub kt: Rgb,
+    /// Index of refraction η (used where kt > 0).
+    pub ior: f32,
+    /// Absorption coefficient σ of the medium inside (Beer's law).
+    pub absorption: Rgb,
+    /// Whether reflection and transmission are weighted by the Fresnel term.
+    pub fresnel: bool,
+    /// An image texture for C, as a path (a7 loads it).
+    pub texture: Option<PathBuf>,
+}
+
+impl Default for Material {
+    /// A plain white diffuse surface.
+    fn default() -> Self {
+        Self {
+            name: "default".into(),
+            color: Rgb::ONE,
+            ka: 0.1,
+            kd: 0.9,
+            ks: 0.0,
+            specular_color: Rgb::ONE,
+            shininess: 32.0,
+            kr: Rgb::ZERO,
+            kt: Rgb::ZERO,
+            ior: 1.0,
+            absorption: Rgb::ZERO,
+            fresnel: false,
+            texture: None,
+        }
+    }
+}
+
+/// A light source.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Light {
+    /// Light from a point, attenuated by 1/(c0 + c1·dist + c2·dist²).
+    Point {
+        /// Where the light is.
+        position: Vec3,
+        /// Colour × intensity.
+        color: Rgb,
+        /// (c0, c1, c2).
+        attenuation: Vec3,
+    },
+    /// Light from infinitely far away, arriving along `direction`.
+    Directional {
+        /// The direction the light travels (unit length).
+        direction: Vec3,
+        /// Colour × intensity.
+        color: Rgb,
+    },
+}
+
+/// One object of the scene: a shape, its material and an optional transform.
+#[derive(Clone, Debug)]
+pub struct Object {
+    /// An optional name, for messages and `info`.
+    pub name: Option<String>,
+    /// The geometry.
+    pub shape: Shape,
+    /// Index into [`Scene::materials`] (a mesh may override it per triangle).
+    pub material: u32,
+    /// Object → world; `None` is the identity.
+    pub transform: Option<Transform>,
+}
+
+/// The kinds of geometry.
+#[derive(Clone, Debug)]
+pub enum Shape {
+    /// A sphere.
+    Sphere {
+        /// Centre.
+        center: Vec3,
+        /// Radius (> 0).
+        radius: f32,
+    },
+    /// A single triangle, counter-clockwise seen from the front.
+    Triangle {
+        /// The three vertices.
+        vertices: [Vec3; 3],
+    },
+    /// A triangle mesh, shared (an object may reuse a mesh another object uses).
+    Mesh(Arc<Mesh>),
+}
+
+/// How a mesh's shading normal is chosen (a2 uses it; a1 shades flat anyway).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum NormalMode {
+    /// Vertex normals from the file where it has them, else flat.
+    #[default]
+    Auto,
+    /// The geometric (face) normal.
+    Flat,
+    /// Interpolated vertex normals (computed as area-weighted face averages if the file has none).
+    Smooth,
+}
+
+/// An indexed triangle mesh.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Mesh {
+    /// Where it was loaded from (for messages).
+    pub source: String,
+    /// Vertex positions.
+    pub positions: Vec<Vec3>,
+    /// Per-vertex normals, empty if the file has none.
+    pub normals: Vec<Vec3>,
+    /// Per-vertex texture coordinates, empty if the file has none.
+    pub uvs: Vec<Vec2>,
+    /// Triangles as indices into the vertex arrays, counter-clockwise from the front.
+    pub triangles: Vec<[u32; 3]>,
+    /// Per-triangle material index into the scene table; empty means the object's.
+    pub triangle_materials: Vec<u32>,
+    /// How shading normals are chosen.
+    pub normal_mode: NormalMode,
+    /// Faces dropped because they had zero area.
+    pub dropped_degenerate: usize,
+}
+
+impl Mesh {
+    /// Removes the triangles of zero area (their cross product is exactly zero) and
+    /// counts them in `dropped_degenerate`; they could never be hit anyway, and would
+    /// give NaN normals.
+    pub fn drop_degenerate(&mut self) {
+        let positions = &self.positions;
+        let keep: Vec<bool> = self
+            .triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| positions[i as usize]);
+                (b - a).cross(c - a) != Vec3::ZERO
+            })
+            .collect();
+        let before = self.triangles.len();
+        let mut i = 0;
+        self.triangles.retain(|_| {
+            i += 1;
+            keep[i - 1]
+        });
+        if !self.triangle_materials.is_empty() {
+            let mut i = 0;
+            self.triangle_materials.retain(|_| {
+                i += 1;
+                keep[i - 1]
+            });
+        }
+        self.dropped_degenerate += before - self.triangles.len();
+    }
+
+    /// Axis-aligned bounds of the vertices used by triangles: (min, max).
+    #[must_use]
+    pub fn bounds(&self) -> (Vec3, Vec3) {
+        let mut lo = Vec3::splat(f32::INFINITY);
+        let mut hi = Vec3::splat(f32::NEG_INFINITY);
+        for t in &self.triangles {
+            for &i in t {
+                let p = self.positions[i as usize];
+                lo = lo.min(p);
+                hi = hi.max(p);
+            }
+        }
+        (lo, hi)
+    }
+}
+
+impl Scene {
+    /// Total number of triangles over all objects (meshes and single triangles).
+    #[must_use]
+    pub fn triangle_count(&self) -> usize {
+        self.objects
+            .iter()
+            .map(|o| match &o.shape {
+                Shape::Triangle { .. } => 1,
+                Shape::Mesh(m) => m.triangles.len(),
+                Shape::Sphere { .. } => 0,
+            })
+            .sum()
+    }
+}
+
+/// The environment variable that points at the third-party scene folder
+/// (`shared/scenes`), overriding the search described at [`find_shared_scenes`].
+pub const SHARED_SCENES_ENV: &str = "RT_SHARED_SCENES";
+
+/// Finds the third-party scene folder: `$RT_SHARED_SCENES` if set, else the first
+/// `shared/scenes` folder beside `start` or one of its ancestors (the project is
+/// checked out next to `shared/`). Scene files refer into it as `@shared/…`.
+#[must_use]
+pub fn find_shared_scenes(start: &std::path::Path) -> Option<PathBuf> {
+    if let Some(dir) = std::env::var_os(SHARED_SCENES_ENV) {
+        let dir = PathBuf::from(dir);
+        return dir.is_dir().then_some(dir);
+    }
+    let start = std::path::absolute(start).ok()?;
+    start.ancestors().map(|a| a.join("shared").join("scenes")).find(|d| d.is_dir())
+}
+
+/// The embedded default scene (`scenes/default.toml`): it needs no other file.
+pub const DEFAULT_SCENE_TOML: &str = include_str!("../../../scenes/default.toml");
+
+/// Loads the scene in `path`, choosing the reader by extension.
+///
+/// # Errors
+/// A [`SceneError`] naming the file, line and what is wrong.
+pub fn load(path: &std::path::Path, warnings: &mut Vec<String>) -> Result<Scene, SceneError> {
+    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    let mut scene = match ext.as_deref() {
+        Some("toml") => toml_format::load(path, warnings)?,
+        _ => {
+            return Err(SceneError::in_file(
+                path,
+                "unknown scene format: expected a .toml scene file",
+            ));
+        }
+    };
+    scene.source = Some(path.to_path_buf());
+    Ok(scene)
+}
+
+/// The embedded default scene.
+///
+/// # Errors
+/// Never for the shipped scene (a test proves it); the type is that of [`load`].
+pub fn default_scene(warnings: &mut Vec<String>) -> Result<Scene, SceneError> {
+    toml_format::parse(DEFAULT_SCENE_TOML, None, warnings)
+}

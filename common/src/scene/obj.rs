@@ -1,0 +1,587 @@
+//! Wavefront OBJ meshes and their MTL materials, read with the `tobj` crate.
+//!
+//! An OBJ file lists vertices and faces, much like SMF:
+//!
+//! ```text
+//! mtllib box.mtl          material libraries (MTL files, relative to the OBJ)
+//! v 0 0 0                 a position; vt u v a texture coordinate; vn x y z a normal
+//! usemtl red              the faces below use material `red` of a library
+//! f 1 2 3 4               a face: 1-based position numbers (negative: counted back
+//! f 1/1/1 2/2/1 3/3/1     from the last one so far), or position/texcoord/normal
+//! ```
+//!
+//! `tobj` does the reading: faces are split into fans of triangles and each distinct
+//! position/texcoord/normal combination becomes one vertex. All of a file's objects
+//! and groups are merged into one [`Mesh`]. Checks `tobj` leaves out are done here,
+//! so every error names a line: a face with fewer than 3 vertices, an index 0 or out
+//! of range, a number that does not parse, or a non-finite one (`nan`, `inf`).
+//! Problems with materials are only warnings: a missing or broken MTL file, or a
+//! `usemtl` name that no library defines, gives the default material.
+//!
+//! MTL → [`Material`] (where C is the colour and "max" the largest component):
+//!
+//! | MTL | field | when absent |
+//! |---|---|---|
+//! | `newmtl name` | `name` | |
+//! | `Kd` | `color` = Kd; `kd` = 1 | C = 0.8 grey |
+//! | `Ka` | `ka` = max(Ka) / max(C), clamped to [0, 1] (0.1 if C is black) | 0.1 |
+//! | `Ks` | `ks` = max(Ks), `specular_color` = Ks / ks (white if ks = 0) | ks = 0 |
+//! | `Ns` | `shininess` | 32 |
+//! | `Ni` | `ior` (a value ≤ 0 means 1) | 1 |
+//! | `d` (or `Tr` = 1 − d) | d < 1: `kt` = (1 − d) grey | d = 1 |
+//! | `illum 3` | mirror: `kr` = Ks | |
+//! | `illum 4`, `6`, `7` | glass: `kt` = (1 − d) grey if d < 1, else 0.9 grey; `kr` = Ks | |
+//! | `illum 5`, `7` | `fresnel` = true (5 is a Fresnel mirror: `kr` = Ks) | |
+//! | `map_Kd [-options] file` | `texture` = file, relative to the MTL file | none |
+//!
+//! Other keys (`Ke`, `Tf`, `map_Bump`, …) are ignored.
+
+use std::cell::RefCell;
+use std::path::{Path, PathBuf};
+
+use super::error::line_column;
+use super::{Material, Mesh, SceneError};
+use crate::color::Rgb;
+use crate::math::{Vec2, Vec3};
+
+/// An OBJ mesh with the materials its triangles use.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ObjModel {
+    /// The merged mesh. When `materials` is not empty, `triangle_materials[i]` indexes
+    /// `materials` for every triangle; it is empty when the file names no material at
+    /// all (no `usemtl`), so the mesh takes its object's material.
+    pub mesh: Mesh,
+    /// The libraries' materials in file order, plus the default material (last) if
+    /// some face has no `usemtl` or names a material no library defines.
+    pub materials: Vec<Material>,
+}
+
+/// Reads the OBJ file at `path` with its MTL libraries. Material problems are pushed
+/// to `warnings`; everything else wrong is an error naming the line.
+pub fn load(path: &Path, warnings: &mut Vec<String>) -> Result<ObjModel, SceneError> {
+    let bytes = std::fs::read(path).map_err(|e| SceneError::in_file(path, format!("cannot read mesh: {e}")))?;
+    let text = std::str::from_utf8(&bytes).map_err(|e| {
+        let good = std::str::from_utf8(&bytes[..e.valid_up_to()]).unwrap_or_default();
+        let (line, column) = line_column(good, good.len());
+        SceneError::at(path, line, column, "the file is not UTF-8 text")
+    })?;
+    let at = |(line, message): (usize, String)| SceneError::at_line(path, line, message);
+
+    // Pass over the text for what tobj does not check; a second pass, when an index
+    // is past the end, finds the first such line.
+    let mut scan = scan(text, None).map_err(at)?;
+    if (0..3).any(|k| scan.max_index[k] > scan.counts[k]) {
+        scan = self::scan(text, Some(scan.counts)).map_err(at)?;
+    }
+
+    let dir = path.parent().unwrap_or(Path::new(""));
+    let libraries = RefCell::new(Vec::new());
+    let options = tobj::LoadOptions { triangulate: true, single_index: true, ignore_points: true, ignore_lines: true };
+    let loaded = tobj::load_obj_buf(&mut text.as_bytes(), &options, |file| {
+        let (library, result) = load_library(&dir.join(file));
+        libraries.borrow_mut().push(library);
+        result
+    });
+    let (models, tobj_materials) = loaded.map_err(|e| {
+        bad_number(text).map_or_else(|| SceneError::in_file(path, format!("cannot read OBJ: {e}")), at)
+    })?;
+    let finite = |v: &[f32]| v.iter().all(|x| x.is_finite());
+    if !models.iter().all(|m| finite(&m.mesh.positions) && finite(&m.mesh.normals) && finite(&m.mesh.texcoords)) {
+        return Err(bad_number(text).map_or_else(|| SceneError::in_file(path, "a vertex is not finite"), at));
+    }
+
+    // Materials, and warnings about the ones that are missing.
+    let libraries = libraries.into_inner();
+    for (k, library) in libraries.iter().enumerate() {
+        if let Err(why) = &library.loaded {
+            let line = scan.mtllib_lines.get(k).copied().unwrap_or(0);
+            warnings.push(warning(path, line, format!("material library not loaded: {why}; its materials are the default")));
+        }
+    }
+    let tobj_materials = tobj_materials.unwrap_or_default();
+    let library_dirs = libraries.iter().flat_map(|l| std::iter::repeat_n(&l.dir, *l.loaded.as_ref().unwrap_or(&0)));
+    let mut materials: Vec<Material> = tobj_materials
+        .iter()
+        .zip(library_dirs.chain(std::iter::repeat(&dir.to_path_buf())))
+        .map(|(m, dir)| material(m, dir))
+        .collect();
+    let mut reported: Vec<&str> = Vec::new();
+    for &(line, name) in &scan.usemtl {
+        if !reported.contains(&name) && !tobj_materials.iter().any(|m| m.name == name) {
+            reported.push(name);
+            warnings.push(warning(path, line, format!("no material library defines `{name}`; using the default material")));
+        }
+    }
+
+    // One mesh for all models.
+    let default_material = materials.len() as u32;
+    let mut mesh = Mesh { source: path.display().to_string(), ..Mesh::default() };
+    let keep_normals = models.iter().all(|m| m.mesh.normals.len() == m.mesh.positions.len());
+    let keep_uvs = models.iter().all(|m| m.mesh.texcoords.len() / 2 == m.mesh.positions.len() / 3);
+    for model in &models {
+        let m = &model.mesh;
+        let base = u32::try_from(mesh.positions.len()).map_err(|_| SceneError::in_file(path, "more than 2³² vertices"))?;
+        mesh.positions.extend(m.positions.chunks_exact(3).map(Vec3::from_slice));
+        if keep_normals {
+            mesh.normals.extend(m.normals.chunks_exact(3).map(Vec3::from_slice));
+        }
+        if keep_uvs {
+            mesh.uvs.extend(m.texcoords.chunks_exact(2).map(Vec2::from_slice));
+        }
+        mesh.triangles.extend(m.indices.chunks_exact(3).map(|t| [t[0] + base, t[1] + base, t[2] + base]));
+        let id = m.material_id.filter(|&i| i < tobj_materials.len()).map_or(default_material, |i| i as u32);
+        mesh.triangle_materials.extend(std::iter::repeat_n(id, m.indices.len() / 3));
+    }
+    if scan.usemtl.is_empty() {
+        materials.clear();
+        mesh.triangle_materials.clear();
+    } else if mesh.triangle_materials.contains(&default_material) {
+        materials.push(Material::default());
+    }
+    mesh.drop_degenerate();
+    Ok(ObjModel { mesh, materials })
+}
+
+/// A warning in the `file:line: message` form of errors (no line if `line` is 0).
+fn warning(path: &Path, line: usize, message: String) -> String {
+    match line {
+        0 => SceneError::in_file(path, message),
+        _ => SceneError::at_line(path, line, message),
+    }
+    .to_string()
+}
+
+/// What the single cheap pass over an OBJ file finds.
+struct Scan<'a> {
+    /// Line of each `mtllib`, in order.
+    mtllib_lines: Vec<usize>,
+    /// Line and material name of each `usemtl`.
+    usemtl: Vec<(usize, &'a str)>,
+    /// Number of `v`, `vt` and `vn` lines.
+    counts: [usize; 3],
+    /// Largest positive `v`, `vt` and `vn` index used.
+    max_index: [usize; 3],
+}
+
+const KINDS: [&str; 3] = ["vertex", "texture coordinate", "normal"];
+
+/// Checks the faces (`f` and `l`) and `usemtl` lines, and notes the material lines.
+/// Positive indices are checked against `totals` when given (faces may in principle
+/// come before their vertices), relative ones against the count so far.
+fn scan(text: &str, totals: Option<[usize; 3]>) -> Result<Scan<'_>, (usize, String)> {
+    let mut s = Scan { mtllib_lines: Vec::new(), usemtl: Vec::new(), counts: [0; 3], max_index: [0; 3] };
+    for (i, line) in text.lines().enumerate() {
+        let n = i + 1;
+        let mut words = line.split_ascii_whitespace();
+        match words.next() {
+            Some("v") => s.counts[0] += 1,
+            Some("vt") => s.counts[1] += 1,
+            Some("vn") => s.counts[2] += 1,
+            Some("mtllib") => s.mtllib_lines.push(n),
+            Some("usemtl") => {
+                // The name exactly as tobj takes it.
+                let name = line.split_once(' ').map_or("", |(_, name)| name.trim());
+                if name.is_empty() {
+                    return Err((n, "`usemtl` needs a material name".into()));
+                }
+                s.usemtl.push((n, name));
+            }
+            Some(command @ ("f" | "l")) => {
+                let mut corners = 0;
+                for word in words {
+                    corners += 1;
+                    let mut parts = word.split('/');
+                    for k in 0..3 {
+                        let part = parts.next().unwrap_or("");
+                        if part.is_empty() && k > 0 {
+                            continue;
+                        }
+                        let index: i64 =
+                            part.parse().map_err(|_| (n, format!("bad face vertex `{word}` (expected v, v/vt, v/vt/vn or v//vn)")))?;
+                        let kind = KINDS[k];
+                        if index == 0 {
+                            return Err((n, format!("{kind} index 0: OBJ indices start at 1")));
+                        } else if index < 0 {
+                            if index.unsigned_abs() > s.counts[k] as u64 {
+                                let so_far = s.counts[k];
+                                return Err((n, format!("relative {kind} index {index}, but only {so_far} are defined so far")));
+                            }
+                        } else {
+                            let index = usize::try_from(index).unwrap_or(usize::MAX);
+                            s.max_index[k] = s.max_index[k].max(index);
+                            if let Some(total) = totals.map(|t| t[k]).filter(|&t| index > t) {
+                                return Err((n, format!("{kind} index {index}, but the file has only {total}")));
+                            }
+                        }
+                    }
+                    if parts.next().is_some() {
+                        return Err((n, format!("bad face vertex `{word}` (expected v, v/vt, v/vt/vn or v//vn)")));
+                    }
+                }
+                if command == "f" && corners < 3 {
+                    return Err((n, format!("a face needs at least 3 vertices, this one has {corners}")));
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok(s)
+}
+
+/// The first `v`, `vt` or `vn` line that tobj rejects or that holds a non-finite
+/// number (only called once something is known to be wrong).
+fn bad_number(text: &str) -> Option<(usize, String)> {
+    text.lines().enumerate().find_map(|(i, line)| {
+        let mut words = line.split_ascii_whitespace();
+        let (command, needed) = match words.next()? {
+            "v" => ("v", 3),
+            "vt" => ("vt", 2),
+            "vn" => ("vn", 3),
+            _ => return None,
+        };
+        let numbers: Vec<&str> = words.collect();
+        let problem = if numbers.len() < needed {
+            Some(format!("`{command}` needs {needed} numbers, found {}", numbers.len()))
+        } else if command == "v" && !matches!(numbers.len(), 3 | 4 | 6) {
+            Some(format!("`v` takes x y z, x y z w or x y z r g b, not {} numbers", numbers.len()))
+        } else {
+            let used = if command == "vt" { &numbers[..2] } else { &numbers[..] };
+            used.iter().enumerate().find_map(|(k, word)| match word.parse::<f32>() {
+                Err(_) => Some(format!("`{word}` is not a number")),
+                Ok(x) if !x.is_finite() => Some(format!("`{word}` is not a finite number")),
+                Ok(0.0) if k == 3 && used.len() == 4 => Some("`v` with w = 0".into()),
+                Ok(_) => None,
+            })
+        };
+        problem.map(|p| (i + 1, p))
+    })
+}
+
+/// One material library as loaded: its directory, and how many materials it gave
+/// or why it failed.
+struct Library {
+    dir: PathBuf,
+    loaded: Result<usize, String>,
+}
+
+/// Loads the MTL file `file` for tobj. Lines that would make tobj panic or fail are
+/// found first, so the reason names the line.
+fn load_library(file: &Path) -> (Library, tobj::MTLLoadResult) {
+    let dir = file.parent().unwrap_or(Path::new("")).to_path_buf();
+    let fail = |why: String, error| (Library { dir: dir.clone(), loaded: Err(why) }, Err(error));
+    let text = match std::fs::read_to_string(file) {
+        Ok(text) => text,
+        Err(e) => return fail(format!("cannot read {}: {e}", file.display()), tobj::LoadError::OpenFileFailed),
+    };
+    if let Some((line, why)) = bad_mtl_line(&text) {
+        return fail(format!("{}:{line}: {why}", file.display()), tobj::LoadError::MaterialParseError);
+    }
+    match tobj::load_mtl_buf(&mut text.as_bytes()) {
+        Ok((materials, names)) => (Library { dir, loaded: Ok(materials.len()) }, Ok((materials, names))),
+        Err(e) => fail(format!("{}: {e}", file.display()), e),
+    }
+}
+
+/// The first MTL line with a bad value: numbers that are missing, do not parse or are
+/// not finite, or a name or file that is missing.
+fn bad_mtl_line(text: &str) -> Option<(usize, String)> {
+    text.lines().enumerate().find_map(|(i, line)| {
+        let mut words = line.split_ascii_whitespace();
+        let key = words.next()?;
+        let needed = match key {
+            "Ka" | "Kd" | "Ks" | "Ke" => 3,
+            "Ns" | "Ni" | "d" | "illum" => 1,
+            "newmtl" | "bump" => 0,
+            _ if key.starts_with("map_") => 0,
+            _ => return None,
+        };
+        let values: Vec<&str> = words.take(needed.max(1)).collect();
+        let problem = if values.is_empty() {
+            Some(format!("`{key}` needs a value"))
+        } else if values.len() < needed {
+            Some(format!("`{key}` needs {needed} numbers, found {}", values.len()))
+        } else if key == "illum" {
+            values[0].parse::<u8>().is_err().then(|| format!("`illum {}`: expected a model number 0–10", values[0]))
+        } else {
+            values[..needed].iter().find_map(|w| match w.parse::<f32>() {
+                Ok(x) if x.is_finite() => None,
+                _ => Some(format!("`{key}`: `{w}` is not a finite number")),
+            })
+        };
+        problem.map(|p| (i + 1, p))
+    })
+}
+
+/// Maps an MTL material onto the course's material model (the table in the module
+/// documentation); a texture is resolved relative to `dir`, the MTL file's folder.
+fn material(m: &tobj::Material, dir: &Path) -> Material {
+    let rgb = |c: [f32; 3]| Rgb::from_array(c);
+    let color = m.diffuse.map_or(Rgb::splat(0.8), rgb);
+    let ka = match m.ambient {
+        Some(a) if color.max_element() > 0.0 => (rgb(a).max_element() / color.max_element()).clamp(0.0, 1.0),
+        _ => 0.1,
+    };
+    let specular = m.specular.map_or(Rgb::ZERO, rgb);
+    let ks = specular.max_element().max(0.0);
+    let tr = m.unknown_param.get("Tr").and_then(|t| t.parse::<f32>().ok()).filter(|t| t.is_finite());
+    let dissolve = m.dissolve.or(tr.map(|t| 1.0 - t)).unwrap_or(1.0).clamp(0.0, 1.0);
+    let illum = m.illumination_model.unwrap_or(2);
+    let glass = matches!(illum, 4 | 6 | 7);
+    let kt = match (glass, dissolve < 1.0) {
+        (_, true) => Rgb::splat(1.0 - dissolve),
+        (true, false) => Rgb::splat(0.9),
+        (false, false) => Rgb::ZERO,
+    };
+    Material {
+        name: m.name.clone(),
+        color,
+        ka,
+        kd: 1.0,
+        ks,
+        specular_color: if ks > 0.0 { specular / ks } else { Rgb::ONE },
+        shininess: m.shininess.unwrap_or(32.0),
+        kr: if matches!(illum, 3 | 5) || glass { specular } else { Rgb::ZERO },
+        kt,
+        ior: m.optical_density.filter(|&n| n > 0.0).unwrap_or(1.0),
+        fresnel: matches!(illum, 5 | 7),
+        texture: m.diffuse_texture.as_deref().map(texture_file).filter(|f| !f.is_empty()).map(|f| dir.join(f)),
+        ..Material::default()
+    }
+}
+
+/// The file name in a texture statement such as `-s 2 2 1 -clamp on wood.png`: the
+/// options and their values are skipped (names may contain spaces); after an
+/// unknown option, the last word is taken.
+fn texture_file(spec: &str) -> &str {
+    fn split_word(s: &str) -> (&str, &str) {
+        let end = s.find(char::is_whitespace).unwrap_or(s.len());
+        (&s[..end], s[end..].trim_start())
+    }
+    let mut rest = spec.trim();
+    while rest.starts_with('-') {
+        let (flag, after) = split_word(rest);
+        let (min, max) = match flag {
+            "-blendu" | "-blendv" | "-cc" | "-clamp" | "-bm" | "-boost" | "-texres" | "-imfchan" | "-type" => (1, 1),
+            "-mm" => (2, 2),
+            "-o" | "-s" | "-t" => (1, 3),
+            _ => return spec.split_ascii_whitespace().last().unwrap_or(""),
+        };
+        rest = after;
+        for k in 0..max {
+            let (value, after) = split_word(rest);
+            if k >= min && value.parse::<f32>().is_err() {
+                break;
+            }
+            rest = after;
+        }
+    }
+    rest
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::find_shared_scenes;
+
+    fn shared() -> Option<PathBuf> {
+        let dir = find_shared_scenes(Path::new(env!("CARGO_MANIFEST_DIR")));
+        if dir.is_none() {
+            println!("skipping: shared/scenes not found (set RT_SHARED_SCENES)");
+        }
+        dir
+    }
+
+    /// Writes `files` (name, text) into a fresh scratch folder and returns it.
+    fn scratch(test: &str, files: &[(&str, &str)]) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("rt-obj-test-{}-{test}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        for (name, text) in files {
+            std::fs::write(dir.join(name), text).unwrap();
+        }
+        dir
+    }
+
+    fn obj_error(test: &str, text: &str) -> SceneError {
+        let dir = scratch(test, &[("t.obj", text)]);
+        load(&dir.join("t.obj"), &mut Vec::new()).expect_err("should be an error")
+    }
+
+    #[test]
+    fn texture_options_are_skipped() {
+        assert_eq!(texture_file("wood.png"), "wood.png");
+        assert_eq!(texture_file("-s 2 2 1 -o 0.5 textures/checker.png"), "textures/checker.png");
+        assert_eq!(texture_file("-o 0.1 diffuse.jpg"), "diffuse.jpg");
+        assert_eq!(texture_file("-clamp on -bm 0.5 -mm 0 1 -type sphere sky.png"), "sky.png");
+        assert_eq!(texture_file("this diffuse texture has spaces.jpg"), "this diffuse texture has spaces.jpg");
+        assert_eq!(texture_file("-unknown x y.png"), "y.png");
+    }
+
+    #[test]
+    fn bad_faces_and_numbers_name_the_line() {
+        let v3 = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+        let cases: &[(&str, usize, &str)] = &[
+            (&format!("{v3}f 1 2\n"), 4, "at least 3 vertices, this one has 2"),
+            (&format!("{v3}f 1 2 3\nf 1 2 4\nf 1 2 9\n"), 5, "vertex index 4, but the file has only 3"),
+            (&format!("{v3}f -1 -2 -4\n"), 4, "relative vertex index -4, but only 3"),
+            (&format!("{v3}f 1/0 2 3\n"), 4, "texture coordinate index 0"),
+            (&format!("{v3}f 1/x 2 3\n"), 4, "bad face vertex `1/x`"),
+            (&format!("{v3}f 1/1/1/1 2 3\n"), 4, "bad face vertex"),
+            (&format!("{v3}usemtl\n"), 4, "needs a material name"),
+            ("v 0 0 0\nv 1 zero 0\n", 2, "`zero` is not a number"),
+            ("v 0 0\n", 1, "needs 3 numbers, found 2"),
+            ("v 0 0 0\nvn 0 nan 1\nv 1 0 0\nv 0 1 0\nf 1//1 2//1 3//1\n", 2, "not a finite"),
+            ("v 0 0 0 0\n", 1, "w = 0"),
+        ];
+        for (k, &(text, line, message)) in cases.iter().enumerate() {
+            let e = obj_error(&format!("bad{k}"), text);
+            assert_eq!(e.line, Some(line), "{text:?}: {e}");
+            assert!(e.message.contains(message), "{text:?}: `{e}` should contain `{message}`");
+        }
+    }
+
+    #[test]
+    fn materials_map_and_missing_ones_warn() {
+        let mtl = "newmtl glass\nKd 0.5 0.25 0\nKa 0.25 0.25 0.25\nKs 0.5 0.5 0.5\nNi 1.5\nd 0.25\nillum 7\n\
+                   map_Kd -s 2 2 1 tex/wood.png\nnewmtl mirror\nKs 0.9 0.9 0.9\nillum 3\n";
+        let obj = "mtllib m.mtl\nmtllib gone.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nusemtl glass\nf 1 2 3\n\
+                   usemtl nowhere\nf 1 2 3\nusemtl mirror\nf 3 2 1\n";
+        let dir = scratch("mtl", &[("m.mtl", mtl), ("t.obj", obj)]);
+        let mut warnings = Vec::new();
+        let model = load(&dir.join("t.obj"), &mut warnings).unwrap();
+        let names: Vec<&str> = model.materials.iter().map(|m| m.name.as_str()).collect();
+        assert_eq!(names, ["glass", "mirror", "default"]);
+        assert_eq!(model.mesh.triangle_materials, [2, 0, 2, 1]);
+        let glass = &model.materials[0];
+        assert_eq!(glass.color, Rgb::new(0.5, 0.25, 0.0));
+        assert_eq!((glass.ka, glass.kd, glass.ks, glass.ior, glass.fresnel), (0.5, 1.0, 0.5, 1.5, true));
+        assert_eq!((glass.kt, glass.kr, glass.specular_color), (Rgb::splat(0.75), Rgb::splat(0.5), Rgb::ONE));
+        assert_eq!(glass.texture.as_deref(), Some(dir.join("tex/wood.png").as_path()));
+        let mirror = &model.materials[1];
+        assert_eq!((mirror.color, mirror.ka, mirror.kr, mirror.kt), (Rgb::splat(0.8), 0.1, Rgb::splat(0.9), Rgb::ZERO));
+        assert_eq!(mirror.shininess, 32.0);
+        assert_eq!(warnings.len(), 2, "{warnings:?}");
+        assert!(warnings[0].contains("t.obj:2: material library not loaded") && warnings[0].contains("gone.mtl"), "{warnings:?}");
+        assert!(warnings[1].contains("t.obj:9: no material library defines `nowhere`"), "{warnings:?}");
+    }
+
+    #[test]
+    fn a_broken_library_warns_with_its_line_and_does_not_panic() {
+        let dir = scratch("broken", &[("m.mtl", "newmtl a\nKd 1 1\n"), ("t.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n")]);
+        let mut warnings = Vec::new();
+        let model = load(&dir.join("t.obj"), &mut warnings).unwrap();
+        assert_eq!(model.materials, [Material::default()]);
+        assert!(warnings[0].contains("t.obj:1:") && warnings[0].contains("m.mtl:2: `Kd` needs 3 numbers"), "{warnings:?}");
+    }
+
+    #[test]
+    fn no_usemtl_means_no_materials() {
+        let dir = scratch("plain", &[("t.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 4 3\n")]);
+        let model = load(&dir.join("t.obj"), &mut Vec::new()).unwrap();
+        assert!(model.materials.is_empty() && model.mesh.triangle_materials.is_empty());
+        assert_eq!(model.mesh.triangles.len(), 2);
+    }
+
+    #[test]
+    fn every_shared_obj_loads() {
+        let Some(shared) = shared() else { return };
+        let mut files = Vec::new();
+        let mut dirs = vec![shared.join("obj")];
+        while let Some(dir) = dirs.pop() {
+            for entry in std::fs::read_dir(&dir).unwrap() {
+                let p = entry.unwrap().path();
+                if p.is_dir() && !p.ends_with("invalid_tinyobjloader") {
+                    dirs.push(p);
+                } else if p.extension().is_some_and(|e| e == "obj") {
+                    files.push(p);
+                }
+            }
+        }
+        assert!(files.len() >= 25, "{files:?}");
+        for file in &files {
+            let model = load(file, &mut Vec::new()).unwrap_or_else(|e| panic!("{e}"));
+            assert!(!model.mesh.triangles.is_empty(), "{}", file.display());
+            let m = &model.mesh;
+            if !model.materials.is_empty() {
+                assert_eq!(m.triangle_materials.len(), m.triangles.len());
+                assert!(m.triangle_materials.iter().all(|&i| (i as usize) < model.materials.len()));
+            }
+            assert!(m.triangles.iter().flatten().all(|&i| (i as usize) < m.positions.len()));
+        }
+        let count = |f: &str| {
+            let m = load(&shared.join("obj").join(f), &mut Vec::new()).unwrap().mesh;
+            (m.triangles.len() + m.dropped_degenerate, !m.normals.is_empty(), !m.uvs.is_empty())
+        };
+        assert_eq!(count("spot/spot_quadrangulated.obj"), (5856, false, true));
+        assert_eq!(count("bunny/stanford-bunny.obj"), (69451, false, false));
+        assert_eq!(count("suzanne/suzanne.obj"), (968, true, false));
+        assert_eq!(count("teapot/teapot.obj"), (6320, false, false));
+        assert_eq!(count("tobj_tests/quad.obj").0, 5);
+
+        let model = load(&shared.join("obj/cornell_box_mcguire/CornellBox-Original.obj"), &mut Vec::new()).unwrap();
+        let right = model.materials.iter().find(|m| m.name == "rightWall").unwrap();
+        assert_eq!(right.color, Rgb::new(0.14, 0.45, 0.091));
+        let model = load(&shared.join("obj/cornell_box_mcguire/CornellBox-Sphere.obj"), &mut Vec::new()).unwrap();
+        let glass = model.materials.iter().find(|m| m.name == "rightSphere").unwrap();
+        assert_eq!((glass.ior, glass.fresnel, glass.kt), (2.5, true, Rgb::splat(0.9)));
+        let mut warnings = Vec::new();
+        let model = load(&shared.join("obj/cornell_box_tinyobjloader/cornell_box_multimaterial.obj"), &mut warnings).unwrap();
+        assert!(warnings.is_empty(), "{warnings:?}");
+        let kd = |name: &str| model.materials.iter().find(|m| m.name == name).unwrap().color;
+        assert_eq!((kd("red"), kd("green"), kd("white")), (Rgb::new(1.0, 0.0, 0.0), Rgb::new(0.0, 1.0, 0.0), Rgb::ONE));
+        let green = model.materials.iter().position(|m| m.name == "green").unwrap() as u32;
+        assert_eq!(model.mesh.triangle_materials.iter().filter(|&&i| i == green).count(), 2 + 4); // wall + 2 block faces
+    }
+
+    #[test]
+    fn invalid_objs_are_errors_with_a_line() {
+        let Some(shared) = shared() else { return };
+        let dir = shared.join("obj/invalid_tinyobjloader");
+        let mut checked = 0;
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let file = entry.unwrap().path();
+            if file.extension().is_none_or(|e| e != "obj") || file.ends_with("missing_material_file.obj") {
+                continue;
+            }
+            let e = load(&file, &mut Vec::new()).expect_err(&file.display().to_string());
+            assert!(e.line.is_some(), "{e}");
+            checked += 1;
+        }
+        assert_eq!(checked, 6);
+        let line_of = |f: &str| load(&dir.join(f), &mut Vec::new()).unwrap_err().line;
+        assert_eq!(line_of("test-nan.obj"), Some(12)); // v nan -nan nan
+        assert_eq!(line_of("invalid-face-definition.obj"), Some(15)); // f 1
+        assert_eq!(line_of("issue-140-zero-face-idx.obj"), Some(16)); // f 0/0/0 …
+        assert_eq!(line_of("invalid_index_tobj.obj"), Some(12)); // f 4 5 7
+
+        let mut warnings = Vec::new();
+        let model = load(&dir.join("missing_material_file.obj"), &mut warnings).unwrap();
+        assert_eq!(model.materials, [Material::default()]);
+        assert_eq!(model.mesh.triangles.len(), 36);
+        assert!(!warnings.is_empty() && warnings[0].contains("missing_material_file.obj:11:"), "{warnings:?}");
+    }
+}
+#[cfg(test)]
+mod bench_tmp {
+    #[test]
+    fn bench_bunny() {
+        let shared = crate::scene::find_shared_scenes(std::path::Path::new(env!("CARGO_MANIFEST_DIR"))).unwrap();
+        for f in ["obj/bunny/stanford-bunny.obj", "obj/dragon/dragon_vrip_res3.obj"] {
+            let p = shared.join(f);
+            let text = std::fs::read_to_string(&p).unwrap();
+            for _ in 0..3 {
+                let t = std::time::Instant::now();
+                let m = super::load(&p, &mut Vec::new()).unwrap();
+                let total = t.elapsed();
+                let t = std::time::Instant::now();
+                let s = super::scan(&text, None).unwrap();
+                let scan = t.elapsed();
+                let t = std::time::Instant::now();
+                let n: usize = text.lines().map(|l| l.split_ascii_whitespace().count()).sum();
+                println!("words {:?} {n}", t.elapsed());
+                let t = std::time::Instant::now();
+                let _ = tobj::load_obj(&p, &tobj::LoadOptions { triangulate: true, single_index: true, ..Default::default() });
+                println!("{f}: load {total:?} (scan {scan:?}, plain tobj::load_obj {:?}) tris {} {}", t.elapsed(), m.mesh.triangles.len(), s.counts[0]);
+            }
+        }
+    }
+}

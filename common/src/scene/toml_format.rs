@@ -1,0 +1,638 @@
+//! The native scene format: TOML, read with serde.
+//!
+//! ```toml
+//! background = [0.1, 0.1, 0.15]      # top-level keys come before the first [table]
+//! ambient = [1, 1, 1]
+//!
+//! [camera]
+//! eye = [3, 0, 0]
+//! direction = [-1, 0, 0]             # or look_at = [0, 0, 0]
+//! up = [0, 1, 0]
+//! fov = 56                           # horizontal, degrees, between outer pixel centres
+//!
+//! [image]
+//! width = 512
+//! height = 512
+//!
+//! [materials.red]
+//! color = [1, 0.2, 0.2]
+//! kd = 0.8
+//!
+//! [[lights]]
+//! point = { position = [5, 5, 5], color = [1, 1, 1], intensity = 1.0 }
+//!
+//! [[objects]]
+//! sphere = { center = [0, 0, 1], radius = 0.4 }
+//! material = "red"
+//!
+//! [[objects]]
+//! mesh = { file = "@shared/smf/bound-bunny_1k.smf", normals = "smooth" }
+//! transform = [{ rotate = { axis = [0, 1, 0], degrees = 90 } }, { translate = [0, 0.5, 0] }]
+//! ```
+//!
+//! Shapes: `sphere`, `triangle = [[x,y,z], [x,y,z], [x,y,z]]`, `mesh = { file }` (SMF or
+//! OBJ, relative to the scene file; `@shared/…` is the third-party scene folder),
+//! `icosphere = { subdivisions }` and `torus = { major_radius, minor_radius }`
+//! (meshes the project generates). A `transform` is a list of `translate`,
+//! `rotate`, `scale` and `matrix` steps applied in the order written.
+//!
+//! Every error names the file, line and column; unknown keys suggest the key
+//! that was probably meant.
+
+use std::collections::{BTreeMap, HashMap};
+use std::fmt;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use serde::de::{self, Deserializer, SeqAccess, Visitor};
+use serde::Deserialize;
+use toml::Spanned;
+
+use super::error::{line_column, suggest};
+use super::{generate, obj, smf, Light, Material, Mesh, NormalMode, Object, RenderSettings, Scene, SceneError, Shape};
+use crate::camera::{Camera, CameraSpec};
+use crate::color::Rgb;
+use crate::math::{DMat4, Vec3};
+use crate::transform::Transform;
+
+/// Reads and builds the scene in the TOML file `path`.
+///
+/// # Errors
+/// A [`SceneError`] naming the file, line and column of the first problem.
+pub fn load(path: &Path, warnings: &mut Vec<String>) -> Result<Scene, SceneError> {
+    let text = std::fs::read_to_string(path).map_err(|e| SceneError::in_file(path, format!("cannot read scene: {e}")))?;
+    parse(&text, Some(path), warnings)
+}
+
+/// Builds the scene in `text`; `path` (if any) names it in messages and is the
+/// directory mesh files are found relative to (else the working directory).
+///
+/// # Errors
+/// A [`SceneError`] naming the line and column of the first problem.
+pub fn parse(text: &str, path: Option<&Path>, warnings: &mut Vec<String>) -> Result<Scene, SceneError> {
+    let name = path.map_or_else(|| PathBuf::from("<embedded scene>"), Path::to_path_buf);
+    let at = |span: Range<usize>, message: String| {
+        let (line, col) = line_column(text, span.start);
+        SceneError { file: Some(name.clone()), line: Some(line), column: Some(col), message }
+    };
+    let raw: RawScene = toml::from_str(text).map_err(|e| {
+        let message = with_suggestion(e.message());
+        match e.span() {
+            Some(span) => at(span, message),
+            None => SceneError::in_file(&name, message),
+        }
+    })?;
+    let dir = path.and_then(Path::parent).map_or_else(|| PathBuf::from("."), Path::to_path_buf);
+    Builder { at: &at, dir, warnings, materials: Vec::new(), material_index: HashMap::new(), meshes: HashMap::new() }
+        .build(raw)
+}
+
+/// Adds "did you mean …?" to serde's "unknown field `x`, expected one of `a`, `b`".
+fn with_suggestion(message: &str) -> String {
+    let message = message.trim_end();
+    let Some(rest) = message.strip_prefix("unknown field `") else { return message.to_string() };
+    let Some((field, expected)) = rest.split_once('`') else { return message.to_string() };
+    let candidates: Vec<&str> = expected.split('`').skip(1).step_by(2).collect();
+    match suggest(field, candidates) {
+        Some(best) => format!("{message}; did you mean `{best}`?"),
+        None => message.to_string(),
+    }
+}
+
+// ---------------------------------------------------------------------------
+// The raw file, as serde reads it. Values are checked as they are read (a NaN or
+// an infinity is an error at its own position); cross-field rules are checked
+// while building, with the spans kept by `Spanned`.
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawScene {
+    background: Option<RgbSpec>,
+    ambient: Option<RgbSpec>,
+    camera: Spanned<RawCamera>,
+    image: Option<RawImage>,
+    render: Option<RawRender>,
+    #[serde(default)]
+    materials: BTreeMap<String, RawMaterial>,
+    #[serde(default)]
+    lights: Vec<Spanned<RawLight>>,
+    #[serde(default)]
+    objects: Vec<Spanned<RawObject>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCamera {
+    eye: V3,
+    direction: Option<V3>,
+    look_at: Option<V3>,
+    up: Option<V3>,
+    fov: Real,
+    distance: Option<Real>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawImage {
+    width: Spanned<u32>,
+    height: Spanned<u32>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRender {
+    max_depth: Option<u32>,
+    min_weight: Option<Real>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawMaterial {
+    color: Option<RgbSpec>,
+    ka: Option<Real>,
+    kd: Option<Real>,
+    ks: Option<Real>,
+    specular_color: Option<RgbSpec>,
+    shininess: Option<Real>,
+    kr: Option<RgbSpec>,
+    kt: Option<RgbSpec>,
+    ior: Option<Real>,
+    absorption: Option<RgbSpec>,
+    fresnel: Option<bool>,
+    texture: Option<String>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+enum RawLight {
+    Point {
+        position: V3,
+        color: Option<RgbSpec>,
+        intensity: Option<Real>,
+        attenuation: Option<V3>,
+    },
+    Directional {
+        direction: V3,
+        color: Option<RgbSpec>,
+        intensity: Option<Real>,
+    },
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawObject {
+    name: Option<String>,
+    sphere: Option<RawSphere>,
+    triangle: Option<[V3; 3]>,
+    mesh: Option<RawMesh>,
+    icosphere: Option<RawIcosphere>,
+    torus: Option<RawTorus>,
+    material: Option<Spanned<String>>,
+    transform: Option<Spanned<Vec<TransformStep>>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSphere {
+    center: V3,
+    radius: Spanned<Real>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawMesh {
+    file: Spanned<String>,
+    normals: Option<NormalSpec>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawIcosphere {
+    subdivisions: Spanned<u32>,
+    normals: Option<NormalSpec>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawTorus {
+    major_radius: Spanned<Real>,
+    minor_radius: Spanned<Real>,
+    rings: Option<u32>,
+    sides: Option<u32>,
+    normals: Option<NormalSpec>,
+}
+
+#[derive(Clone, Copy, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum NormalSpec {
+    Auto,
+    Flat,
+    Smooth,
+}
+
+impl From<NormalSpec> for NormalMode {
+    fn from(n: NormalSpec) -> Self {
+        match n {
+            NormalSpec::Auto => Self::Auto,
+            NormalSpec::Flat => Self::Flat,
+            NormalSpec::Smooth => Self::Smooth,
+        }
+    }
+}
+
+/// One step of an object's transform; the steps apply in the order listed.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+enum TransformStep {
+    Translate(V3),
+    Rotate { axis: V3, degrees: Real },
+    Scale(ScaleSpec),
+    /// Row-major 4×4 (or 3×4) matrix, applied to column vectors.
+    Matrix(Vec<Vec<Real>>),
+}
+
+impl TransformStep {
+    fn matrix(&self) -> Result<DMat4, String> {
+        Ok(match self {
+            Self::Translate(v) => DMat4::from_translation(v.0.as_dvec3()),
+            Self::Rotate { axis, degrees } => {
+                let axis = axis.0.as_dvec3();
+                if axis.length_squared() == 0.0 {
+                    return Err("rotation axis has zero length".into());
+                }
+                DMat4::from_axis_angle(axis.normalize(), f64::from(degrees.0).to_radians())
+            }
+            Self::Scale(s) => DMat4::from_scale(s.0.as_dvec3()),
+            Self::Matrix(rows) => {
+                if !(rows.len() == 3 || rows.len() == 4) || rows.iter().any(|r| r.len() != 4) {
+                    return Err("a matrix is 3 or 4 rows of 4 numbers".into());
+                }
+                let r = |i: usize, j: usize| rows.get(i).map_or(f64::from(u8::from(i == j)), |row| f64::from(row[j].0));
+                DMat4::from_cols_array_2d(&[
+                    [r(0, 0), r(1, 0), r(2, 0), r(3, 0)],
+                    [r(0, 1), r(1, 1), r(2, 1), r(3, 1)],
+                    [r(0, 2), r(1, 2), r(2, 2), r(3, 2)],
+                    [r(0, 3), r(1, 3), r(2, 3), r(3, 3)],
+                ])
+            }
+        })
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Checked values.
+
+/// A finite number (TOML integers are accepted where floats are expected).
+#[derive(Clone, Copy)]
+struct Real(f32);
+
+impl<'de> Deserialize<'de> for Real {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl Visitor<'_> for V {
+            type Value = Real;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a finite number")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Real, E> {
+                if v.is_finite() && v.abs() <= f64::from(f32::MAX) {
+                    Ok(Real(v as f32))
+                } else {
+                    Err(E::custom(format!("{v} is not a finite number")))
+                }
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Real, E> {
+                Ok(Real(v as f32))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Real, E> {
+                Ok(Real(v as f32))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// Three finite numbers.
+#[derive(Clone, Copy)]
+struct V3(Vec3);
+
+impl<'de> Deserialize<'de> for V3 {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_seq(TripleVisitor { allow_scalar: false }).map(V3)
+    }
+}
+
+/// A colour: three numbers, or one number meaning grey.
+#[derive(Clone, Copy)]
+struct RgbSpec(Rgb);
+
+impl<'de> Deserialize<'de> for RgbSpec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_any(TripleVisitor { allow_scalar: true }).map(RgbSpec)
+    }
+}
+
+/// A scale: three factors, or one uniform factor.
+#[derive(Clone, Copy)]
+struct ScaleSpec(Vec3);
+
+impl<'de> Deserialize<'de> for ScaleSpec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_any(TripleVisitor { allow_scalar: true }).map(ScaleSpec)
+    }
+}
+
+struct TripleVisitor {
+    allow_scalar: bool,
+}
+
+impl<'de> Visitor<'de> for TripleVisitor {
+    type Value = Vec3;
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str(if self.allow_scalar { "a number or an array of 3 numbers" } else { "an array of 3 numbers" })
+    }
+    fn visit_seq<S: SeqAccess<'de>>(self, mut seq: S) -> Result<Vec3, S::Error> {
+        let mut v = [0.0; 3];
+        for (i, slot) in v.iter_mut().enumerate() {
+            *slot = seq.next_element::<Real>()?.ok_or_else(|| de::Error::invalid_length(i, &self))?.0;
+        }
+        if seq.next_element::<de::IgnoredAny>()?.is_some() {
+            return Err(de::Error::invalid_length(4, &self));
+        }
+        Ok(Vec3::from_array(v))
+    }
+    fn visit_f64<E: de::Error>(self, v: f64) -> Result<Vec3, E> {
+        if !self.allow_scalar {
+            return Err(E::invalid_type(de::Unexpected::Float(v), &self));
+        }
+        Real::deserialize(de::value::F64Deserializer::<E>::new(v)).map(|r| Vec3::splat(r.0))
+    }
+    fn visit_i64<E: de::Error>(self, v: i64) -> Result<Vec3, E> {
+        self.visit_f64(v as f64)
+    }
+    fn visit_u64<E: de::Error>(self, v: u64) -> Result<Vec3, E> {
+        self.visit_f64(v as f64)
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Building the scene.
+
+struct Builder<'a, F> {
+    at: &'a F,
+    dir: PathBuf,
+    warnings: &'a mut Vec<String>,
+    materials: Vec<Material>,
+    material_index: HashMap<String, u32>,
+    /// Meshes already loaded, by (resolved path, normal mode, own materials):
+    /// a mesh used twice is stored once.
+    meshes: HashMap<(PathBuf, u8, bool), Arc<Mesh>>,
+}
+
+impl<F: Fn(Range<usize>, String) -> SceneError> Builder<'_, F> {
+    fn build(mut self, raw: RawScene) -> Result<Scene, SceneError> {
+        let at = self.at;
+        let mut settings = RenderSettings::default();
+        if let Some(image) = &raw.image {
+            for (v, what) in [(&image.width, "width"), (&image.height, "height")] {
+                if *v.get_ref() < 2 {
+                    return Err(at(v.span(), format!("image {what} must be at least 2 pixels, not {}", v.get_ref())));
+                }
+            }
+            settings.width = *image.width.get_ref();
+            settings.height = *image.height.get_ref();
+        }
+        if let Some(r) = &raw.render {
+            settings.max_depth = r.max_depth.unwrap_or(settings.max_depth);
+            settings.min_weight = r.min_weight.map_or(settings.min_weight, |w| w.0);
+        }
+        let camera = self.camera(&raw.camera, settings)?;
+
+        for (name, m) in &raw.materials {
+            self.add_material(material(name, m));
+        }
+        let lights = raw.lights.iter().map(|l| light(l.get_ref()).map_err(|m| at(l.span(), m))).collect::<Result<_, _>>()?;
+        let mut objects = Vec::with_capacity(raw.objects.len());
+        for o in &raw.objects {
+            objects.push(self.object(o)?);
+        }
+        Ok(Scene {
+            source: None,
+            camera,
+            settings,
+            background: raw.background.map_or(Rgb::ZERO, |c| c.0),
+            ambient: raw.ambient.map_or(Rgb::ONE, |c| c.0),
+            materials: self.materials,
+            lights,
+            objects,
+        })
+    }
+
+    fn camera(&self, raw: &Spanned<RawCamera>, settings: RenderSettings) -> Result<CameraSpec, SceneError> {
+        let c = raw.get_ref();
+        let err = |m: &str| (self.at)(raw.span(), format!("camera: {m}"));
+        let view = match (c.direction, c.look_at) {
+            (Some(d), None) => d.0,
+            (None, Some(at)) => at.0 - c.eye.0,
+            (Some(_), Some(_)) => return Err(err("give either `direction` or `look_at`, not both")),
+            (None, None) => return Err(err("missing `direction` (or `look_at`)")),
+        };
+        let spec = CameraSpec {
+            eye: c.eye.0,
+            view,
+            up: c.up.map_or(Vec3::Y, |u| u.0),
+            fov_degrees: c.fov.0,
+            distance: c.distance.map_or(1.0, |d| d.0),
+        };
+        // Check it now, so an impossible camera is reported at its place in the file.
+        Camera::new(spec, settings.width, settings.height).map_err(|m| err(&m))?;
+        Ok(spec)
+    }
+
+    fn add_material(&mut self, m: Material) -> u32 {
+        let index = self.materials.len() as u32;
+        self.material_index.insert(m.name.clone(), index);
+        self.materials.push(m);
+        index
+    }
+
+    /// The index of the built-in default material, added on first use.
+    fn default_material(&mut self) -> u32 {
+        match self.material_index.get("default") {
+            Some(&i) => i,
+            None => self.add_material(Material::default()),
+        }
+    }
+
+    fn object(&mut self, raw: &Spanned<RawObject>) -> Result<Object, SceneError> {
+        let at = self.at;
+        let o = raw.get_ref();
+        let material = match &o.material {
+            Some(name) => Some(*self.material_index.get(name.get_ref()).ok_or_else(|| {
+                let known: Vec<&str> = self.material_index.keys().map(String::as_str).collect();
+                let hint = suggest(name.get_ref(), known.iter().copied())
+                    .map_or_else(String::new, |s| format!("; did you mean `{s}`?"));
+                at(name.span(), format!("unknown material `{}`{hint}", name.get_ref()))
+            })?),
+            None => None,
+        };
+        let kinds = [o.sphere.is_some(), o.triangle.is_some(), o.mesh.is_some(), o.icosphere.is_some(), o.torus.is_some()];
+        let count = kinds.iter().filter(|&&k| k).count();
+        if count != 1 {
+            let what = if count == 0 { "has no shape" } else { "has more than one shape" };
+            return Err(at(raw.span(), format!("object {what}: give exactly one of `sphere`, `triangle`, `mesh`, `icosphere`, `torus`")));
+        }
+        let shape = if let Some(s) = &o.sphere {
+            if s.radius.get_ref().0 <= 0.0 {
+                return Err(at(s.radius.span(), format!("sphere radius must be positive, not {}", s.radius.get_ref().0)));
+            }
+            Shape::Sphere { center: s.center.0, radius: s.radius.get_ref().0 }
+        } else if let Some(t) = &o.triangle {
+            Shape::Triangle { vertices: t.map(|v| v.0) }
+        } else if let Some(m) = &o.mesh {
+            // A material named on the object overrides the mesh file's own materials.
+            Shape::Mesh(self.mesh_file(m, material.is_none())?)
+        } else if let Some(ico) = &o.icosphere {
+            let n = *ico.subdivisions.get_ref();
+            if n > 8 {
+                return Err(at(ico.subdivisions.span(), format!("icosphere subdivisions {n} is more than 8 (20·4⁸ = 1.3M triangles)")));
+            }
+            let mut mesh = generate::icosphere(n);
+            mesh.normal_mode = ico.normals.map_or(NormalMode::Smooth, Into::into);
+            Shape::Mesh(Arc::new(mesh))
+        } else if let Some(t) = &o.torus {
+            for r in [&t.major_radius, &t.minor_radius] {
+                if r.get_ref().0 <= 0.0 {
+                    return Err(at(r.span(), format!("torus radius must be positive, not {}", r.get_ref().0)));
+                }
+            }
+            let (major, minor) = (t.major_radius.get_ref().0, t.minor_radius.get_ref().0);
+            let mut mesh = generate::torus(major, minor, t.rings.unwrap_or(48), t.sides.unwrap_or(24));
+            mesh.normal_mode = t.normals.map_or(NormalMode::Smooth, Into::into);
+            Shape::Mesh(Arc::new(mesh))
+        } else {
+            unreachable!("exactly one shape was checked above")
+        };
+        let material = match material {
+            Some(m) => m,
+            None => self.default_material(),
+        };
+        let transform = match &o.transform {
+            None => None,
+            Some(steps) => {
+                let mut m = DMat4::IDENTITY;
+                for step in steps.get_ref() {
+                    m = step.matrix().map_err(|e| at(steps.span(), format!("transform: {e}")))? * m;
+                }
+                (m != DMat4::IDENTITY)
+                    .then(|| Transform::new(m).map_err(|e| at(steps.span(), format!("transform: {e}"))))
+                    .transpose()?
+            }
+        };
+        Ok(Object { name: o.name.clone(), shape, material, transform })
+    }
+
+    /// Loads (once) the mesh file of `raw`. With `file_materials`, the file's own
+    /// materials (OBJ/MTL) join the scene's table and the mesh's per-triangle
+    /// indices point into it; without, the mesh has none and uses the object's.
+    fn mesh_file(&mut self, raw: &RawMesh, file_materials: bool) -> Result<Arc<Mesh>, SceneError> {
+        let at = self.at;
+        let file = raw.file.get_ref();
+        let path = resolve(file, &self.dir).map_err(|m| at(raw.file.span(), m))?;
+        let mode: NormalMode = raw.normals.map_or(NormalMode::Auto, Into::into);
+        let key = (path.clone(), mode as u8, file_materials);
+        if let Some(mesh) = self.meshes.get(&key) {
+            return Ok(mesh.clone());
+        }
+        if !path.is_file() {
+            return Err(at(raw.file.span(), format!("mesh file `{}` not found", path.display())));
+        }
+        let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+        let mut mesh = match ext.as_deref() {
+            Some("smf") => smf::load(&path, self.warnings)?,
+            Some("obj") => {
+                let mut model = obj::load(&path, self.warnings)?;
+                if file_materials {
+                    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+                    let base = self.materials.len() as u32;
+                    for mut m in model.materials {
+                        m.name = format!("{stem}:{}", m.name);
+                        self.add_material(m);
+                    }
+                    model.mesh.triangle_materials.iter_mut().for_each(|i| *i += base);
+                } else {
+                    model.mesh.triangle_materials.clear();
+                }
+                model.mesh
+            }
+            _ => {
+                return Err(at(raw.file.span(), format!("mesh file `{file}`: unknown format (expected .smf or .obj)")));
+            }
+        };
+        if mesh.dropped_degenerate > 0 {
+            self.warnings.push(format!("{}: dropped {} zero-area faces", path.display(), mesh.dropped_degenerate));
+        }
+        if mesh.triangles.is_empty() {
+            return Err(at(raw.file.span(), format!("mesh file `{}` has no triangles", path.display())));
+        }
+        mesh.normal_mode = mode;
+        let mesh = Arc::new(mesh);
+        self.meshes.insert(key, mesh.clone());
+        Ok(mesh)
+    }
+}
+
+/// Resolves a mesh path: `@shared/…` inside the third-party scene folder, anything
+/// else relative to the scene file's directory.
+fn resolve(file: &str, dir: &Path) -> Result<PathBuf, String> {
+    if let Some(rest) = file.strip_prefix("@shared/") {
+        let shared = super::find_shared_scenes(dir).ok_or_else(|| {
+            format!(
+                "`{file}` is in the shared scene folder, which was not found beside the project (set {} to its path)",
+                super::SHARED_SCENES_ENV
+            )
+        })?;
+        Ok(shared.join(rest))
+    } else {
+        Ok(dir.join(file))
+    }
+}
+
+fn material(name: &str, m: &RawMaterial) -> Material {
+    let d = Material::default();
+    let real = |r: Option<Real>, default: f32| r.map_or(default, |r| r.0);
+    let rgb = |c: Option<RgbSpec>, default: Rgb| c.map_or(default, |c| c.0);
+    Material {
+        name: name.to_string(),
+        color: rgb(m.color, d.color),
+        ka: real(m.ka, d.ka),
+        kd: real(m.kd, d.kd),
+        ks: real(m.ks, d.ks),
+        specular_color: rgb(m.specular_color, d.specular_color),
+        shininess: real(m.shininess, d.shininess),
+        kr: rgb(m.kr, d.kr),
+        kt: rgb(m.kt, d.kt),
+        ior: real(m.ior, d.ior),
+        absorption: rgb(m.absorption, d.absorption),
+        fresnel: m.fresnel.unwrap_or(d.fresnel),
+        texture: m.texture.as_ref().map(PathBuf::from),
+    }
+}
+
+fn light(raw: &RawLight) -> Result<Light, String> {
+    let power = |c: &Option<RgbSpec>, i: &Option<Real>| c.map_or(Rgb::ONE, |c| c.0) * i.map_or(1.0, |i| i.0);
+    Ok(match raw {
+        RawLight::Point { position, color, intensity, attenuation } => {
+            let attenuation = attenuation.map_or(Vec3::X, |a| a.0);
+            if attenuation.min_element() < 0.0 || attenuation == Vec3::ZERO {
+                return Err("light attenuation (c0, c1, c2) must be non-negative and not all zero".into());
+            }
+            Light::Point { position: position.0, color: power(color, intensity), attenuation }
+        }
+        RawLight::Directional { direction, color, intensity } => Light::Directional {
+            direction: direction.0.as_dvec3().try_normalize().ok_or("light direction has zero length")?.as_vec3(),
+            color: power(color, intensity),
+        },
+    })
+}
