@@ -37,12 +37,16 @@ use common::math::{gamma, max_abs_axis, Vec3};
 use common::ray::Ray;
 
 /// What the watertight test needs of a ray, computed once per ray (and per object
-/// space): the permutation and shear that turn it into the +z axis.
+/// space): the permutation and shear that turn it into the +z axis, stored as the
+/// three rows of that linear map so that a vertex is transformed by three dot
+/// products (`Ax = A·mx` equals `A[kx] − Sx·A[kz]` exactly: the other terms are
+/// products with 1 and 0).
 #[derive(Clone, Copy, Debug)]
 pub struct TriangleRay {
     origin: Vec3,
-    k: [usize; 3],
-    shear: Vec3,
+    mx: Vec3,
+    my: Vec3,
+    mz: Vec3,
 }
 
 impl TriangleRay {
@@ -58,7 +62,9 @@ impl TriangleRay {
             std::mem::swap(&mut kx, &mut ky);
         }
         let dz = ray.dir[kz];
-        Self { origin: ray.origin, k: [kx, ky, kz], shear: Vec3::new(ray.dir[kx] / dz, ray.dir[ky] / dz, 1.0 / dz) }
+        let (sx, sy, sz) = (ray.dir[kx] / dz, ray.dir[ky] / dz, 1.0 / dz);
+        let e = |k: usize| Vec3::AXES[k];
+        Self { origin: ray.origin, mx: e(kx) - sx * e(kz), my: e(ky) - sy * e(kz), mz: sz * e(kz) }
     }
 }
 
@@ -73,18 +79,14 @@ pub struct TriangleHit {
 
 /// The watertight test of the triangle (p0, p1, p2) against the precomputed ray,
 /// for 0 < t < `t_max`. Degenerate (zero-area) triangles never hit.
-#[inline]
+#[inline(always)]
 #[must_use]
 pub fn intersect(p: [Vec3; 3], ray: &TriangleRay, t_max: f32) -> Option<TriangleHit> {
-    let [kx, ky, kz] = ray.k;
-    let s = ray.shear;
     // Vertices relative to the origin, permuted and sheared.
-    let a = p[0] - ray.origin;
-    let b = p[1] - ray.origin;
-    let c = p[2] - ray.origin;
-    let (ax, ay) = (a[kx] - s.x * a[kz], a[ky] - s.y * a[kz]);
-    let (bx, by) = (b[kx] - s.x * b[kz], b[ky] - s.y * b[kz]);
-    let (cx, cy) = (c[kx] - s.x * c[kz], c[ky] - s.y * c[kz]);
+    let (a, b, c) = (p[0] - ray.origin, p[1] - ray.origin, p[2] - ray.origin);
+    let (ax, ay) = (a.dot(ray.mx), a.dot(ray.my));
+    let (bx, by) = (b.dot(ray.mx), b.dot(ray.my));
+    let (cx, cy) = (c.dot(ray.mx), c.dot(ray.my));
     // Edge functions.
     let mut u = cx * by - cy * bx;
     let mut v = ax * cy - ay * cx;
@@ -104,7 +106,7 @@ pub fn intersect(p: [Vec3; 3], ray: &TriangleRay, t_max: f32) -> Option<Triangle
         return None;
     }
     // Scaled t, compared without dividing: 0 < t_scaled/det < t_max.
-    let (az, bz, cz) = (s.z * a[kz], s.z * b[kz], s.z * c[kz]);
+    let (az, bz, cz) = (a.dot(ray.mz), b.dot(ray.mz), c.dot(ray.mz));
     let t_scaled = u * az + v * bz + w * cz;
     if det < 0.0 && (t_scaled >= 0.0 || t_scaled < t_max * det) {
         return None;

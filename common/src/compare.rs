@@ -188,13 +188,15 @@ pub struct Tolerance {
 }
 
 impl Tolerance {
-    /// For grading a student's render against the reference: small, barely visible
-    /// differences (another but valid order of operations, a slightly different epsilon)
-    /// pass; a wrong shading term or a missing shadow does not.
+    /// For grading a student's render against the pinned reference: mean FLIP at
+    /// most 0.02 **and** at most 0.5 % of the pixels off by more than one 8-bit level.
     ///
-    /// **PLACEHOLDER values**, to be calibrated by the lead on real submissions.
-    pub const GRADING: Tolerance =
-        Tolerance { max_flip_mean: 0.01, max_fraction_over_one_level: 0.001 };
+    /// Calibrated on the default scene at 128×96 (`tests/tests/grading.rs`): ±1-level
+    /// noise on every channel (another machine's rounding) measures FLIP 0.010 and 0 %
+    /// and passes; a camera turned by one pixel (FLIP 0.071, 2.6 %) and a missing
+    /// sphere (FLIP 0.038, 2.8 %) fail on both counts. Silhouette pixels that flip
+    /// because a submission rounds differently stay well under 0.5 %.
+    pub const GRADING: Tolerance = Tolerance { max_flip_mean: 0.02, max_fraction_over_one_level: 0.005 };
 
     /// For the workspace's own snapshot tests: no pixel may differ by more than one
     /// 8-bit level (rounding noise across platforms is allowed, anything else is a

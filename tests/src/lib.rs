@@ -1,2 +1,147 @@
 //! Shared helpers of the integration tests: where the scenes are, rendering at a
-//! small size, and reference-image comparison.
+//! small size, and reference-image (snapshot) comparison.
+//!
+//! Reference images are insta binary snapshots (`tests/tests/snapshots/*.snap.png`),
+//! compared by pixels, not bytes: a render passes when no pixel differs from the
+//! pinned one by more than one 8-bit level ([`Tolerance::SNAPSHOT`]). When it does
+//! not, [`check_against_reference`] writes the new image and a FLIP heat map beside
+//! the snapshot and prints FLIP, the largest difference and the differing pixels.
+
+use std::path::{Path, PathBuf};
+
+use common::compare::{self, Tolerance};
+use common::image::{encode_png, Image};
+use common::render::RenderOptions;
+use common::scene::{self, Scene};
+
+/// The workspace root (the folder with the top-level `Cargo.toml`).
+#[must_use]
+pub fn workspace_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("tests/ sits in the workspace").to_path_buf()
+}
+
+/// The project's own scene `name` in `scenes/`.
+#[must_use]
+pub fn project_scene(name: &str) -> PathBuf {
+    workspace_root().join("scenes").join(name)
+}
+
+/// The third-party scene folder (`../shared/scenes` or `$RT_SHARED_SCENES`), or
+/// `None` after printing why the calling test skips.
+#[must_use]
+pub fn shared_scenes(test: &str) -> Option<PathBuf> {
+    let dir = scene::find_shared_scenes(&workspace_root());
+    if dir.is_none() {
+        eprintln!(
+            "skipping {test}: the shared scene folder was not found beside the workspace (set {})",
+            scene::SHARED_SCENES_ENV
+        );
+    }
+    dir
+}
+
+/// Loads a scene file and sets its resolution.
+///
+/// # Panics
+/// If the scene does not load (the message is the loader's error).
+#[must_use]
+pub fn load_at(path: &Path, width: u32, height: u32) -> Scene {
+    let mut warnings = Vec::new();
+    let mut scene = scene::load(path, &mut warnings).unwrap_or_else(|e| panic!("{e}"));
+    scene.settings.width = width;
+    scene.settings.height = height;
+    scene
+}
+
+/// Renders with a1 and checks that no sample was NaN or infinite.
+///
+/// # Panics
+/// If the render fails or produced a non-finite sample.
+#[must_use]
+pub fn render_a1(scene: &Scene) -> Image {
+    let out = a1_casting::render(scene, &RenderOptions::default()).expect("render");
+    assert_eq!(out.stats.non_finite_samples, 0, "NaN or infinite samples");
+    out.image
+}
+
+/// The insta comparator for image snapshots: decode both PNGs and accept when no
+/// pixel differs by more than one 8-bit level.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ImageComparator;
+
+impl insta::Comparator for ImageComparator {
+    fn matches(&self, reference: &insta::Snapshot, test: &insta::Snapshot) -> bool {
+        use insta::internals::SnapshotContents;
+        let decode = |s: &insta::Snapshot| match s.contents() {
+            SnapshotContents::Binary(Some(bytes)) => decode_png(bytes),
+            _ => None,
+        };
+        match (decode(reference), decode(test)) {
+            (Some(a), Some(b)) => compare::compare(&a, &b).is_ok_and(|c| Tolerance::SNAPSHOT.accepts(&c)),
+            _ => false,
+        }
+    }
+
+    fn dyn_clone(&self) -> Box<dyn insta::Comparator> {
+        Box::new(*self)
+    }
+}
+
+fn decode_png(bytes: &[u8]) -> Option<Image> {
+    let dir = std::env::temp_dir().join(format!("rt-snapshot-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).ok()?;
+    let path = dir.join(format!("{:016x}.png", fxhash(bytes)));
+    std::fs::write(&path, bytes).ok()?;
+    let image = common::image::read_image(&path).ok();
+    let _ = std::fs::remove_file(&path);
+    image
+}
+
+fn fxhash(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3))
+}
+
+/// Compares `image` with the pinned snapshot `<test file>__<name>.snap.png` and, if
+/// it differs beyond the snapshot tolerance, writes `<…>.failed.png` (the new image)
+/// and `<…>.heatmap.png` (FLIP error) beside it and prints the numbers. Returns the
+/// PNG bytes to hand to insta, which then passes or fails the test.
+///
+/// # Panics
+/// Never on a difference (insta reports that); only if files cannot be written.
+#[must_use]
+pub fn check_against_reference(test_file: &str, name: &str, image: &Image) -> Vec<u8> {
+    let stem = Path::new(test_file).file_stem().and_then(|s| s.to_str()).unwrap_or("tests");
+    let dir = workspace_root().join("tests").join("tests").join("snapshots");
+    let base = dir.join(format!("{stem}__{name}"));
+    let pinned = base.with_extension("snap.png");
+    let bytes = encode_png(image);
+    match common::image::read_image(&pinned) {
+        Ok(reference) => match compare::compare(&reference, image) {
+            Ok(c) if Tolerance::SNAPSHOT.accepts(&c) => {}
+            Ok(c) => {
+                let failed = base.with_extension("failed.png");
+                let heat = base.with_extension("heatmap.png");
+                image.write_png(&failed).expect("write failed image");
+                compare::write_heatmap(&reference, image, &heat).expect("write heat map");
+                eprintln!("snapshot `{name}` differs from its reference: {c}");
+                eprintln!("  new image: {}\n  heat map:  {}", failed.display(), heat.display());
+            }
+            Err(e) => eprintln!("snapshot `{name}`: {e}"),
+        },
+        Err(_) => eprintln!("snapshot `{name}` has no pinned reference yet ({})", pinned.display()),
+    }
+    bytes
+}
+
+/// Asserts that `image` matches the pinned reference image `name` (see
+/// [`check_against_reference`]). Use it in `tests/tests/*.rs`.
+#[macro_export]
+macro_rules! assert_image_snapshot {
+    ($name:expr, $image:expr) => {{
+        let bytes = $crate::check_against_reference(file!(), $name, &$image);
+        let mut settings = insta::Settings::clone_current();
+        settings.set_comparator(Box::new($crate::ImageComparator));
+        settings.set_prepend_module_to_snapshot(true);
+        settings.bind(|| insta::assert_binary_snapshot!(concat!($name, ".png"), bytes));
+    }};
+}

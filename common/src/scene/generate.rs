@@ -28,6 +28,7 @@ pub const MAX_TORUS_STEPS: u32 = 4096;
 pub fn icosphere(subdivisions: u32) -> Mesh {
     let subdivisions = subdivisions.min(MAX_SUBDIVISIONS);
     let t = (1.0 + 5f64.sqrt()) / 2.0;
+    #[rustfmt::skip]
     let mut points: Vec<DVec3> = [
         [-1.0, t, 0.0], [1.0, t, 0.0], [-1.0, -t, 0.0], [1.0, -t, 0.0],
         [0.0, -1.0, t], [0.0, 1.0, t], [0.0, -1.0, -t], [0.0, 1.0, -t],
@@ -35,6 +36,7 @@ pub fn icosphere(subdivisions: u32) -> Mesh {
     ]
     .map(|p| DVec3::from_array(p).normalize())
     .to_vec();
+    #[rustfmt::skip]
     let mut triangles: Vec<[u32; 3]> = vec![
         [0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11],
         [1, 5, 9], [5, 11, 4], [11, 10, 2], [10, 7, 6], [7, 1, 8],
@@ -84,7 +86,8 @@ pub fn icosphere(subdivisions: u32) -> Mesh {
 pub fn torus(major_radius: f32, minor_radius: f32, rings: u32, sides: u32) -> Mesh {
     let (rings, sides) = (rings.clamp(3, MAX_TORUS_STEPS), sides.clamp(3, MAX_TORUS_STEPS));
     let (big, small) = (f64::from(major_radius), f64::from(minor_radius));
-    let mut mesh = Mesh { source: format!("torus({major_radius}, {minor_radius}, {rings}, {sides})"), ..Mesh::default() };
+    let mut mesh =
+        Mesh { source: format!("torus({major_radius}, {minor_radius}, {rings}, {sides})"), ..Mesh::default() };
     for i in 0..rings {
         let phi = TAU * f64::from(i) / f64::from(rings);
         let out = DVec3::new(phi.sin(), 0.0, phi.cos()); // from the y axis to the tube's centre

@@ -69,9 +69,9 @@ pub fn load(path: &Path, warnings: &mut Vec<String>) -> Result<ObjModel, SceneEr
 
     // Pass over the text for what tobj does not check; a second pass, when an index
     // is past the end, finds the first such line.
-    let mut scan = scan(text, None).map_err(at)?;
+    let mut scan = scan_lines(text, None).map_err(at)?;
     if (0..3).any(|k| scan.max_index[k] > scan.counts[k]) {
-        scan = self::scan(text, Some(scan.counts)).map_err(at)?;
+        scan = scan_lines(text, Some(scan.counts)).map_err(at)?;
     }
 
     let dir = path.parent().unwrap_or(Path::new(""));
@@ -82,9 +82,8 @@ pub fn load(path: &Path, warnings: &mut Vec<String>) -> Result<ObjModel, SceneEr
         libraries.borrow_mut().push(library);
         result
     });
-    let (models, tobj_materials) = loaded.map_err(|e| {
-        bad_number(text).map_or_else(|| SceneError::in_file(path, format!("cannot read OBJ: {e}")), at)
-    })?;
+    let (models, tobj_materials) = loaded
+        .map_err(|e| bad_number(text).map_or_else(|| SceneError::in_file(path, format!("cannot read OBJ: {e}")), at))?;
     let finite = |v: &[f32]| v.iter().all(|x| x.is_finite());
     if !models.iter().all(|m| finite(&m.mesh.positions) && finite(&m.mesh.normals) && finite(&m.mesh.texcoords)) {
         return Err(bad_number(text).map_or_else(|| SceneError::in_file(path, "a vertex is not finite"), at));
@@ -95,22 +94,29 @@ pub fn load(path: &Path, warnings: &mut Vec<String>) -> Result<ObjModel, SceneEr
     for (k, library) in libraries.iter().enumerate() {
         if let Err(why) = &library.loaded {
             let line = scan.mtllib_lines.get(k).copied().unwrap_or(0);
-            warnings.push(warning(path, line, format!("material library not loaded: {why}; its materials are the default")));
+            warnings.push(warning(
+                path,
+                line,
+                format!("material library not loaded: {why}; its materials are the default"),
+            ));
         }
     }
     let tobj_materials = tobj_materials.unwrap_or_default();
-    let library_dirs = libraries.iter().flat_map(|l| std::iter::repeat_n(&l.dir, *l.loaded.as_ref().unwrap_or(&0)));
-    let mut materials: Vec<Material> = tobj_materials
-        .iter()
-        .zip(library_dirs.chain(std::iter::repeat(&dir.to_path_buf())))
-        .map(|(m, dir)| material(m, dir))
-        .collect();
-    let mut reported: Vec<&str> = Vec::new();
+    // tobj appends each library's materials in turn: material i's folder is dirs[i].
+    let dirs: Vec<&Path> =
+        libraries.iter().flat_map(|l| std::iter::repeat_n(l.dir.as_path(), *l.loaded.as_ref().unwrap_or(&0))).collect();
+    let mut materials: Vec<Material> =
+        tobj_materials.iter().enumerate().map(|(i, m)| material(m, dirs.get(i).copied().unwrap_or(dir))).collect();
+    let mut undefined: Vec<(usize, &str)> = Vec::new();
     for &(line, name) in &scan.usemtl {
-        if !reported.contains(&name) && !tobj_materials.iter().any(|m| m.name == name) {
-            reported.push(name);
-            warnings.push(warning(path, line, format!("no material library defines `{name}`; using the default material")));
+        if !undefined.iter().any(|u| u.1 == name) && !tobj_materials.iter().any(|m| m.name == name) {
+            undefined.push((line, name));
         }
+    }
+    if let Some(&(line, _)) = undefined.first() {
+        let names: Vec<String> = undefined.iter().map(|(line, name)| format!("`{name}` (line {line})")).collect();
+        let names = names.join(", ");
+        warnings.push(warning(path, line, format!("no material library defines {names}; using the default material")));
     }
 
     // One mesh for all models.
@@ -120,7 +126,8 @@ pub fn load(path: &Path, warnings: &mut Vec<String>) -> Result<ObjModel, SceneEr
     let keep_uvs = models.iter().all(|m| m.mesh.texcoords.len() / 2 == m.mesh.positions.len() / 3);
     for model in &models {
         let m = &model.mesh;
-        let base = u32::try_from(mesh.positions.len()).map_err(|_| SceneError::in_file(path, "more than 2³² vertices"))?;
+        let base =
+            u32::try_from(mesh.positions.len()).map_err(|_| SceneError::in_file(path, "more than 2³² vertices"))?;
         mesh.positions.extend(m.positions.chunks_exact(3).map(Vec3::from_slice));
         if keep_normals {
             mesh.normals.extend(m.normals.chunks_exact(3).map(Vec3::from_slice));
@@ -163,12 +170,14 @@ struct Scan<'a> {
     max_index: [usize; 3],
 }
 
-const KINDS: [&str; 3] = ["vertex", "texture coordinate", "normal"];
+/// The three kinds of index in a face vertex `v/vt/vn`: (singular, plural).
+const KINDS: [(&str, &str); 3] =
+    [("vertex", "vertices"), ("texture coordinate", "texture coordinates"), ("normal", "normals")];
 
 /// Checks the faces (`f` and `l`) and `usemtl` lines, and notes the material lines.
 /// Positive indices are checked against `totals` when given (faces may in principle
 /// come before their vertices), relative ones against the count so far.
-fn scan(text: &str, totals: Option<[usize; 3]>) -> Result<Scan<'_>, (usize, String)> {
+fn scan_lines(text: &str, totals: Option<[usize; 3]>) -> Result<Scan<'_>, (usize, String)> {
     let mut s = Scan { mtllib_lines: Vec::new(), usemtl: Vec::new(), counts: [0; 3], max_index: [0; 3] };
     for (i, line) in text.lines().enumerate() {
         let n = i + 1;
@@ -190,33 +199,7 @@ fn scan(text: &str, totals: Option<[usize; 3]>) -> Result<Scan<'_>, (usize, Stri
                 let mut corners = 0;
                 for word in words {
                     corners += 1;
-                    let mut parts = word.split('/');
-                    for k in 0..3 {
-                        let part = parts.next().unwrap_or("");
-                        if part.is_empty() && k > 0 {
-                            continue;
-                        }
-                        let index: i64 =
-                            part.parse().map_err(|_| (n, format!("bad face vertex `{word}` (expected v, v/vt, v/vt/vn or v//vn)")))?;
-                        let kind = KINDS[k];
-                        if index == 0 {
-                            return Err((n, format!("{kind} index 0: OBJ indices start at 1")));
-                        } else if index < 0 {
-                            if index.unsigned_abs() > s.counts[k] as u64 {
-                                let so_far = s.counts[k];
-                                return Err((n, format!("relative {kind} index {index}, but only {so_far} are defined so far")));
-                            }
-                        } else {
-                            let index = usize::try_from(index).unwrap_or(usize::MAX);
-                            s.max_index[k] = s.max_index[k].max(index);
-                            if let Some(total) = totals.map(|t| t[k]).filter(|&t| index > t) {
-                                return Err((n, format!("{kind} index {index}, but the file has only {total}")));
-                            }
-                        }
-                    }
-                    if parts.next().is_some() {
-                        return Err((n, format!("bad face vertex `{word}` (expected v, v/vt, v/vt/vn or v//vn)")));
-                    }
+                    check_face_vertex(word, &s.counts, totals, &mut s.max_index).map_err(|m| (n, m))?;
                 }
                 if command == "f" && corners < 3 {
                     return Err((n, format!("a face needs at least 3 vertices, this one has {corners}")));
@@ -226,6 +209,39 @@ fn scan(text: &str, totals: Option<[usize; 3]>) -> Result<Scan<'_>, (usize, Stri
         }
     }
     Ok(s)
+}
+
+/// Checks one face vertex (`v`, `v/vt`, `v/vt/vn` or `v//vn`) against the `counts`
+/// of each kind defined so far, or against `totals` if given, and notes the largest
+/// positive index of each kind in `max_index`.
+fn check_face_vertex(
+    word: &str,
+    counts: &[usize; 3],
+    totals: Option<[usize; 3]>,
+    max_index: &mut [usize; 3],
+) -> Result<(), String> {
+    let bad = || format!("bad face vertex `{word}` (expected v, v/vt, v/vt/vn or v//vn)");
+    for (k, part) in word.split('/').enumerate() {
+        let (kind, kinds) = *KINDS.get(k).ok_or_else(bad)?;
+        if part.is_empty() && k > 0 {
+            continue; // v//vn, or a trailing slash
+        }
+        match part.parse::<i64>().map_err(|_| bad())? {
+            0 => return Err(format!("{kind} index 0: OBJ indices start at 1")),
+            i if i < 0 && i.unsigned_abs() > counts[k] as u64 => {
+                return Err(format!("relative {kind} index {i}, but only {} {kinds} are defined so far", counts[k]));
+            }
+            i if i < 0 => {}
+            i => {
+                let i = usize::try_from(i).unwrap_or(usize::MAX);
+                max_index[k] = max_index[k].max(i);
+                if let Some(total) = totals.map(|t| t[k]).filter(|&t| i > t) {
+                    return Err(format!("{kind} index {i}, but the file has only {total} {kinds}"));
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The first `v`, `vt` or `vn` line that tobj rejects or that holds a non-finite
@@ -421,7 +437,7 @@ mod tests {
         let v3 = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
         let cases: &[(&str, usize, &str)] = &[
             (&format!("{v3}f 1 2\n"), 4, "at least 3 vertices, this one has 2"),
-            (&format!("{v3}f 1 2 3\nf 1 2 4\nf 1 2 9\n"), 5, "vertex index 4, but the file has only 3"),
+            (&format!("{v3}f 1 2 3\nf 1 2 4\nf 1 2 9\n"), 5, "vertex index 4, but the file has only 3 vertices"),
             (&format!("{v3}f -1 -2 -4\n"), 4, "relative vertex index -4, but only 3"),
             (&format!("{v3}f 1/0 2 3\n"), 4, "texture coordinate index 0"),
             (&format!("{v3}f 1/x 2 3\n"), 4, "bad face vertex `1/x`"),
@@ -460,17 +476,29 @@ mod tests {
         assert_eq!((mirror.color, mirror.ka, mirror.kr, mirror.kt), (Rgb::splat(0.8), 0.1, Rgb::splat(0.9), Rgb::ZERO));
         assert_eq!(mirror.shininess, 32.0);
         assert_eq!(warnings.len(), 2, "{warnings:?}");
-        assert!(warnings[0].contains("t.obj:2: material library not loaded") && warnings[0].contains("gone.mtl"), "{warnings:?}");
-        assert!(warnings[1].contains("t.obj:9: no material library defines `nowhere`"), "{warnings:?}");
+        assert!(
+            warnings[0].contains("t.obj:2: material library not loaded") && warnings[0].contains("gone.mtl"),
+            "{warnings:?}"
+        );
+        assert!(warnings[1].contains("t.obj:9: no material library defines `nowhere` (line 9);"), "{warnings:?}");
     }
 
     #[test]
     fn a_broken_library_warns_with_its_line_and_does_not_panic() {
-        let dir = scratch("broken", &[("m.mtl", "newmtl a\nKd 1 1\n"), ("t.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n")]);
+        let dir = scratch(
+            "broken",
+            &[
+                ("m.mtl", "newmtl a\nKd 1 1\n"),
+                ("t.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n"),
+            ],
+        );
         let mut warnings = Vec::new();
         let model = load(&dir.join("t.obj"), &mut warnings).unwrap();
         assert_eq!(model.materials, [Material::default()]);
-        assert!(warnings[0].contains("t.obj:1:") && warnings[0].contains("m.mtl:2: `Kd` needs 3 numbers"), "{warnings:?}");
+        assert!(
+            warnings[0].contains("t.obj:1:") && warnings[0].contains("m.mtl:2: `Kd` needs 3 numbers"),
+            "{warnings:?}"
+        );
     }
 
     #[test]
@@ -524,7 +552,8 @@ mod tests {
         let glass = model.materials.iter().find(|m| m.name == "rightSphere").unwrap();
         assert_eq!((glass.ior, glass.fresnel, glass.kt), (2.5, true, Rgb::splat(0.9)));
         let mut warnings = Vec::new();
-        let model = load(&shared.join("obj/cornell_box_tinyobjloader/cornell_box_multimaterial.obj"), &mut warnings).unwrap();
+        let model =
+            load(&shared.join("obj/cornell_box_tinyobjloader/cornell_box_multimaterial.obj"), &mut warnings).unwrap();
         assert!(warnings.is_empty(), "{warnings:?}");
         let kd = |name: &str| model.materials.iter().find(|m| m.name == name).unwrap().color;
         assert_eq!((kd("red"), kd("green"), kd("white")), (Rgb::new(1.0, 0.0, 0.0), Rgb::new(0.0, 1.0, 0.0), Rgb::ONE));
@@ -558,30 +587,5 @@ mod tests {
         assert_eq!(model.materials, [Material::default()]);
         assert_eq!(model.mesh.triangles.len(), 36);
         assert!(!warnings.is_empty() && warnings[0].contains("missing_material_file.obj:11:"), "{warnings:?}");
-    }
-}
-#[cfg(test)]
-mod bench_tmp {
-    #[test]
-    fn bench_bunny() {
-        let shared = crate::scene::find_shared_scenes(std::path::Path::new(env!("CARGO_MANIFEST_DIR"))).unwrap();
-        for f in ["obj/bunny/stanford-bunny.obj", "obj/dragon/dragon_vrip_res3.obj"] {
-            let p = shared.join(f);
-            let text = std::fs::read_to_string(&p).unwrap();
-            for _ in 0..3 {
-                let t = std::time::Instant::now();
-                let m = super::load(&p, &mut Vec::new()).unwrap();
-                let total = t.elapsed();
-                let t = std::time::Instant::now();
-                let s = super::scan(&text, None).unwrap();
-                let scan = t.elapsed();
-                let t = std::time::Instant::now();
-                let n: usize = text.lines().map(|l| l.split_ascii_whitespace().count()).sum();
-                println!("words {:?} {n}", t.elapsed());
-                let t = std::time::Instant::now();
-                let _ = tobj::load_obj(&p, &tobj::LoadOptions { triangulate: true, single_index: true, ..Default::default() });
-                println!("{f}: load {total:?} (scan {scan:?}, plain tobj::load_obj {:?}) tris {} {}", t.elapsed(), m.mesh.triangles.len(), s.counts[0]);
-            }
-        }
     }
 }

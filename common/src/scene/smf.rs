@@ -36,7 +36,8 @@ use crate::math::Vec3;
 /// Reads the SMF file at `path`; see the [module documentation](self) for the format.
 /// Things it ignores are reported in `warnings`.
 pub fn load(path: &Path, warnings: &mut Vec<String>) -> Result<Mesh, SceneError> {
-    let text = std::fs::read_to_string(path).map_err(|e| SceneError::in_file(path, format!("cannot read mesh: {e}")))?;
+    let text =
+        std::fs::read_to_string(path).map_err(|e| SceneError::in_file(path, format!("cannot read mesh: {e}")))?;
     parse(&text, path, warnings)
 }
 
@@ -70,7 +71,9 @@ pub fn parse(text: &str, path: &Path, warnings: &mut Vec<String>) -> Result<Mesh
                     let index = match word.parse::<u32>() {
                         Ok(0) => return Err(err(n, "vertex index 0: SMF vertices are numbered from 1".into())),
                         Ok(k) => k,
-                        Err(_) => return Err(err(n, format!("bad vertex index `{word}` (expected a whole number ≥ 1)"))),
+                        Err(_) => {
+                            return Err(err(n, format!("bad vertex index `{word}` (expected a whole number ≥ 1)")));
+                        }
                     };
                     if index as usize > mesh.positions.len() {
                         forward.push((n, index));
@@ -104,7 +107,10 @@ pub fn parse(text: &str, path: &Path, warnings: &mut Vec<String>) -> Result<Mesh
             "t" | "tex" => ignore(n, "textures (t, tex)"),
             "begin" | "end" => {}
             "trans" | "rot" | "scale" => {
-                return Err(err(n, format!("SMF transform `{command}` is not supported: transform the object in the scene")));
+                return Err(err(
+                    n,
+                    format!("SMF transform `{command}` is not supported: transform the object in the scene"),
+                ));
             }
             _ => return Err(err(n, format!("unknown SMF command `{command}`"))),
         }
@@ -117,7 +123,10 @@ pub fn parse(text: &str, path: &Path, warnings: &mut Vec<String>) -> Result<Mesh
     if let Some(line) = normals_bound {
         if mesh.normals.len() != vertex_count {
             let got = mesh.normals.len();
-            return Err(err(line, format!("`bind n vertex` needs one normal per vertex: {got} normals for {vertex_count} vertices")));
+            return Err(err(
+                line,
+                format!("`bind n vertex` needs one normal per vertex: {got} normals for {vertex_count} vertices"),
+            ));
         }
         // SMF normals need not be unit length; a zero one cannot be made so.
         match mesh.normals.iter().map(|v| v.try_normalize()).collect::<Option<Vec<_>>>() {
