@@ -225,9 +225,9 @@ mod tests {
         let ray = Ray::new(Vec3::new(0.25, 0.5, -2.0), Vec3::Z);
         let c = intersect_cramer(TRI, &ray, f32::INFINITY).unwrap();
         assert!((c.t - 2.0).abs() < 1e-6 && (c.b - Vec3::new(0.25, 0.25, 0.5)).length() < 1e-6);
-        // …but its fixed epsilon erases a triangle scaled down by 1e-3.
-        let small = TRI.map(|v| v * 1e-3);
-        let ray = Ray::new(Vec3::new(0.25e-3, 0.25e-3, -2e-3), Vec3::Z);
+        // …but its fixed epsilon erases a triangle scaled down by 1e-4 (det ≈ 1e-8).
+        let small = TRI.map(|v| v * 1e-4);
+        let ray = Ray::new(Vec3::new(0.25e-4, 0.25e-4, -2e-3), Vec3::Z);
         assert!(intersect_cramer(small, &ray, f32::INFINITY).is_none());
         assert!(hit(small, ray).is_some());
     }

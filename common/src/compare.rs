@@ -270,7 +270,7 @@ mod tests {
         // MSE = 10² / (3·64·64), so PSNR = 10·log10(255² · 12288 / 100) ≈ 69.03 dB.
         assert!((c.psnr - 69.03).abs() < 0.01, "{c}");
         assert!(!Tolerance::SNAPSHOT.accepts(&c));
-        assert!(Tolerance::GRADING.accepts(&c), "1 of 4096 pixels is under the 0.1 % placeholder");
+        assert!(Tolerance::GRADING.accepts(&c), "1 of 4096 pixels is under the 0.5 % limit");
         assert!(serde_json::to_string(&c).expect("json").contains("\"max_difference\":10"));
     }
 
