@@ -8,7 +8,7 @@ use common::scene::{Object, Scene, Shape};
 use common::stats::RayStats;
 
 use crate::sphere::Sphere;
-use crate::surface::{resolve, PrimitiveHit};
+use crate::surface::{PrimitiveHit, resolve};
 use crate::triangle::{self, TriangleRay};
 
 /// Every object of a scene, tested one after another.

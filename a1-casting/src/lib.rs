@@ -22,7 +22,7 @@ pub mod triangle;
 
 use common::camera::Camera;
 use common::cli::{NoFlags, Stage, StageOutput};
-use common::render::{PixelCenter, Pipeline, RenderOptions, RenderOutput, World};
+use common::render::{Pipeline, PixelCenter, RenderOptions, RenderOutput, World};
 use common::scene::Scene;
 
 use crate::brute_force::BruteForce;
@@ -35,7 +35,12 @@ use crate::flat::FlatColor;
 /// When the scene's camera is impossible at its resolution.
 pub fn pipeline(scene: &Scene) -> Result<Pipeline<'_, BruteForce<'_>, PixelCenter, FlatColor>, String> {
     let camera = Camera::new(scene.camera, scene.settings.width, scene.settings.height)?;
-    Ok(Pipeline { world: World { scene, aggregate: BruteForce::new(scene) }, camera, sampler: PixelCenter, integrator: FlatColor })
+    Ok(Pipeline {
+        world: World { scene, aggregate: BruteForce::new(scene) },
+        camera,
+        sampler: PixelCenter,
+        integrator: FlatColor,
+    })
 }
 
 /// Renders `scene` with this stage.

@@ -29,7 +29,7 @@
 //! stable pair q = −(b/2 + sign(b)·√(a·Δ')), t₀ = c'/q, t₁ = q/a, which never
 //! subtracts nearly equal numbers.
 
-use common::math::{gamma, Vec2, Vec3};
+use common::math::{Vec2, Vec3, gamma};
 use common::ray::Ray;
 
 /// A sphere in the space its ray is given in.

@@ -2,7 +2,7 @@
 //! [`Hit`]. Only the closest candidate of a ray gets here, so the normal, texture
 //! coordinates and world-space transform are computed once per ray, not per test.
 
-use common::math::{gamma, Vec2, Vec3};
+use common::math::{Vec2, Vec3, gamma};
 use common::ray::{Hit, Ray};
 use common::scene::{Mesh, NormalMode, Object, Shape};
 use common::transform::Transform;
@@ -38,7 +38,8 @@ pub fn resolve(object: &Object, candidate: PrimitiveHit, ray: &Ray) -> Hit {
         }
         Shape::Mesh(mesh) => {
             let (sp, shading) = mesh_surface(mesh, candidate.primitive, candidate.b);
-            let material = mesh.triangle_materials.get(candidate.primitive as usize).copied().unwrap_or(object.material);
+            let material =
+                mesh.triangle_materials.get(candidate.primitive as usize).copied().unwrap_or(object.material);
             (sp, shading, material)
         }
     };
@@ -94,7 +95,8 @@ fn mesh_surface(mesh: &Mesh, primitive: u32, b: Vec3) -> (SurfacePoint, Vec3) {
 /// itself: γ₃·(|M|·|p| + |translation|) + (1 + γ₃)·|M|·error (pbrt-v4).
 fn point_to_world(t: &Transform, p: Vec3, error: Vec3) -> (Vec3, Vec3) {
     let m = &t.world_from_object;
-    let abs_m = common::math::Mat3::from_cols(m.x_axis.truncate().abs(), m.y_axis.truncate().abs(), m.z_axis.truncate().abs());
+    let abs_m =
+        common::math::Mat3::from_cols(m.x_axis.truncate().abs(), m.y_axis.truncate().abs(), m.z_axis.truncate().abs());
     let translation = m.w_axis.truncate().abs();
     let e = gamma(3) * (abs_m * p.abs() + translation) + (1.0 + gamma(3)) * (abs_m * error);
     (t.point_to_world(p), e)

@@ -33,7 +33,7 @@
 //! rounded products for it, in opposite order: one accepts, or the value is exactly
 //! 0 and both do. No ray slips through. Exact zeros are recomputed in `f64`.
 
-use common::math::{gamma, max_abs_axis, Vec3};
+use common::math::{Vec3, gamma, max_abs_axis};
 use common::ray::Ray;
 
 /// What the watertight test needs of a ray, computed once per ray (and per object
@@ -93,7 +93,8 @@ pub fn intersect(p: [Vec3; 3], ray: &TriangleRay, t_max: f32) -> Option<Triangle
     let mut w = bx * ay - by * ax;
     if u == 0.0 || v == 0.0 || w == 0.0 {
         // On an edge within f32 rounding: decide in f64 (exact for these products).
-        let d = |x1: f32, y1: f32, x2: f32, y2: f32| (f64::from(x1) * f64::from(y1) - f64::from(x2) * f64::from(y2)) as f32;
+        let d =
+            |x1: f32, y1: f32, x2: f32, y2: f32| (f64::from(x1) * f64::from(y1) - f64::from(x2) * f64::from(y2)) as f32;
         u = d(cx, by, cy, bx);
         v = d(ax, cy, ay, cx);
         w = d(bx, ay, by, ax);
@@ -197,7 +198,8 @@ mod tests {
     #[test]
     fn a_ray_through_a_shared_edge_hits_one_of_the_two_triangles() {
         // A quad split along its diagonal; rays aimed exactly at diagonal points.
-        let quad = [Vec3::new(0.1, 0.2, 0.3), Vec3::new(1.3, 0.1, 0.2), Vec3::new(1.2, 1.1, 0.1), Vec3::new(0.2, 1.3, 0.4)];
+        let quad =
+            [Vec3::new(0.1, 0.2, 0.3), Vec3::new(1.3, 0.1, 0.2), Vec3::new(1.2, 1.1, 0.1), Vec3::new(0.2, 1.3, 0.4)];
         let (t1, t2) = ([quad[0], quad[1], quad[2]], [quad[0], quad[2], quad[3]]);
         let origin = Vec3::new(0.37, 0.61, -1.7);
         let mut misses = 0;

@@ -38,7 +38,8 @@ fn expect_error(test: &str, scene: &str, expect: &[&str]) {
     assert!(!out.exists(), "{test}: no image is written on error");
 }
 
-const CAMERA: &str = "[camera]\neye = [0, 0, 5]\ndirection = [0, 0, -1]\nup = [0, 1, 0]\nfov = 45\n\n[image]\nwidth = 16\nheight = 16\n";
+const CAMERA: &str =
+    "[camera]\neye = [0, 0, 5]\ndirection = [0, 0, -1]\nup = [0, 1, 0]\nfov = 45\n\n[image]\nwidth = 16\nheight = 16\n";
 
 fn with_objects(objects: &str) -> String {
     format!("{CAMERA}\n{objects}")
@@ -46,7 +47,11 @@ fn with_objects(objects: &str) -> String {
 
 #[test]
 fn malformed_toml() {
-    expect_error("malformed", &with_objects("[[objects]]\nsphere = { center = [0, 0, 0], radius = 1\n"), &["scene.toml:12:"]);
+    expect_error(
+        "malformed",
+        &with_objects("[[objects]]\nsphere = { center = [0, 0, 0], radius = 1\n"),
+        &["scene.toml:12:"],
+    );
 }
 
 #[test]
@@ -60,23 +65,37 @@ fn unknown_key_suggests_the_right_one() {
 
 #[test]
 fn unknown_material_suggests_the_right_one() {
-    let scene = with_objects("[materials.red]\ncolor = [1, 0, 0]\n\n[[objects]]\nsphere = { center = [0, 0, 0], radius = 1 }\nmaterial = \"rde\"\n");
+    let scene = with_objects(
+        "[materials.red]\ncolor = [1, 0, 0]\n\n[[objects]]\nsphere = { center = [0, 0, 0], radius = 1 }\nmaterial = \"rde\"\n",
+    );
     expect_error("unknown-material", &scene, &["scene.toml:16:12", "unknown material `rde`", "did you mean `red`?"]);
 }
 
 #[test]
 fn missing_mesh_file() {
-    expect_error("missing-mesh", &with_objects("[[objects]]\nmesh = { file = \"nowhere.smf\" }\n"), &["scene.toml:12:", "nowhere.smf", "not found"]);
+    expect_error(
+        "missing-mesh",
+        &with_objects("[[objects]]\nmesh = { file = \"nowhere.smf\" }\n"),
+        &["scene.toml:12:", "nowhere.smf", "not found"],
+    );
 }
 
 #[test]
 fn nan_coordinate() {
-    expect_error("nan", &with_objects("[[objects]]\nsphere = { center = [0, nan, 0], radius = 1 }\n"), &["scene.toml:12:", "not a finite number"]);
+    expect_error(
+        "nan",
+        &with_objects("[[objects]]\nsphere = { center = [0, nan, 0], radius = 1 }\n"),
+        &["scene.toml:12:", "not a finite number"],
+    );
 }
 
 #[test]
 fn negative_radius() {
-    expect_error("radius", &with_objects("[[objects]]\nsphere = { center = [0, 0, 0], radius = -1 }\n"), &["scene.toml:12:", "radius must be positive"]);
+    expect_error(
+        "radius",
+        &with_objects("[[objects]]\nsphere = { center = [0, 0, 0], radius = -1 }\n"),
+        &["scene.toml:12:", "radius must be positive"],
+    );
 }
 
 #[test]
@@ -95,7 +114,11 @@ fn up_parallel_to_the_view_direction() {
 fn missing_scene_file_and_bad_output_extension() {
     let o = run(&["/nonexistent/scene.toml", "--quiet"]);
     assert_eq!(o.status.code(), Some(1));
-    assert!(stderr(&o).contains("/nonexistent/scene.toml") && stderr(&o).contains("cannot read scene"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("/nonexistent/scene.toml") && stderr(&o).contains("cannot read scene"),
+        "{}",
+        stderr(&o)
+    );
     let dir = scratch("ext");
     let o = run(&["-o", dir.join("out.jpg").to_str().unwrap(), "--size", "8x8", "--quiet"]);
     assert_eq!(o.status.code(), Some(1));
@@ -177,13 +200,34 @@ fn outputs_aovs_and_stats_json() {
     let dir = scratch("outputs");
     let out = dir.join("out.png");
     let json = dir.join("stats.json");
-    let o = run(&["-o", out.to_str().unwrap(), "--size", "32x24", "--aov", "depth,normal,id", "--stats-json", json.to_str().unwrap()]);
+    let o = run(&[
+        "-o",
+        out.to_str().unwrap(),
+        "--size",
+        "32x24",
+        "--aov",
+        "depth,normal,id",
+        "--stats-json",
+        json.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     for f in ["out.png", "out.depth.exr", "out.normal.exr", "out.id.exr", "stats.json"] {
         assert!(dir.join(f).is_file(), "{f} written");
     }
     let stats: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
-    for key in ["width", "height", "threads", "seconds_load", "seconds_build", "seconds_render", "rays_primary", "hits_primary", "rays_shadow", "rays_reflect", "rays_refract"] {
+    for key in [
+        "width",
+        "height",
+        "threads",
+        "seconds_load",
+        "seconds_build",
+        "seconds_render",
+        "rays_primary",
+        "hits_primary",
+        "rays_shadow",
+        "rays_reflect",
+        "rays_refract",
+    ] {
         assert!(stats.get(key).is_some(), "stats JSON has `{key}`");
     }
     assert_eq!(stats["width"], 32);

@@ -83,9 +83,9 @@ impl AovBuffers {
             })
             .collect();
         Self {
-            depth: set.depth.then(|| Channel::from_values(w, h, samples.iter().map(|s| s.0).collect())),
+            depth: set.depth.then(|| Channel::from_pixels(w, h, samples.iter().map(|s| s.0).collect())),
             normal: set.normal.then(|| Image::from_pixels(w, h, samples.iter().map(|s| s.1).collect())),
-            id: set.id.then(|| Channel::from_values(w, h, samples.iter().map(|s| s.2).collect())),
+            id: set.id.then(|| Channel::from_pixels(w, h, samples.iter().map(|s| s.2).collect())),
         }
     }
 
@@ -95,18 +95,17 @@ impl AovBuffers {
     /// When a file cannot be written.
     pub fn write_beside(&self, output: &Path) -> Result<Vec<PathBuf>, ImageError> {
         let mut written = Vec::new();
-        let path = |name: &str| aov_path(output, name);
         if let Some(d) = &self.depth {
-            d.write_exr(&path("depth"))?;
-            written.push(path("depth"));
+            written.push(aov_path(output, "depth"));
+            d.write_exr(&written[written.len() - 1])?;
         }
         if let Some(n) = &self.normal {
-            n.write_exr(&path("normal"))?;
-            written.push(path("normal"));
+            written.push(aov_path(output, "normal"));
+            n.write_exr(&written[written.len() - 1])?;
         }
         if let Some(id) = &self.id {
-            id.write_exr(&path("id"))?;
-            written.push(path("id"));
+            written.push(aov_path(output, "id"));
+            id.write_exr(&written[written.len() - 1])?;
         }
         Ok(written)
     }

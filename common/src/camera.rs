@@ -65,10 +65,7 @@ impl Camera {
             return Err("camera eye, view direction and up vector must be finite".into());
         }
         if !(spec.fov_degrees > 0.0 && spec.fov_degrees < 180.0) {
-            return Err(format!(
-                "view angle {}° is outside (0°, 180°)",
-                spec.fov_degrees
-            ));
+            return Err(format!("view angle {}° is outside (0°, 180°)", spec.fov_degrees));
         }
         if !(spec.distance > 0.0 && spec.distance.is_finite()) {
             return Err(format!("image-plane distance {} must be positive", spec.distance));

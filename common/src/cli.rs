@@ -116,7 +116,9 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
 pub fn main<S: Stage>(name: &str) -> ExitCode {
     let cli = Cli::<S::Flags>::parse();
     let result = match cli.command {
-        Some(Command::Compare { reference, test, heatmap, grade }) => run_compare(&reference, &test, heatmap.as_deref(), grade),
+        Some(Command::Compare { reference, test, heatmap, grade }) => {
+            run_compare(&reference, &test, heatmap.as_deref(), grade)
+        }
         None => run_render::<S>(name, &cli.render, &cli.stage),
     };
     match result {
@@ -171,7 +173,11 @@ struct StatsJson<'a> {
 ///
 /// # Errors
 /// The scene's [`SceneError`], or an impossible camera at the new size.
-pub fn load_scene(path: Option<&Path>, size: Option<(u32, u32)>, warnings: &mut Vec<String>) -> Result<Scene, SceneError> {
+pub fn load_scene(
+    path: Option<&Path>,
+    size: Option<(u32, u32)>,
+    warnings: &mut Vec<String>,
+) -> Result<Scene, SceneError> {
     let mut scene = match path {
         Some(p) => scene::load(p, warnings)?,
         None => scene::default_scene(warnings)?,

@@ -57,11 +57,7 @@ impl Comparison {
     /// `pixels_over_one_level / pixel_count`, in [0, 1] (0 for an empty image).
     #[must_use]
     pub fn fraction_over_one_level(&self) -> f32 {
-        if self.pixel_count() == 0 {
-            0.0
-        } else {
-            self.pixels_over_one_level as f32 / self.pixel_count() as f32
-        }
+        if self.pixel_count() == 0 { 0.0 } else { self.pixels_over_one_level as f32 / self.pixel_count() as f32 }
     }
 }
 
@@ -93,10 +89,7 @@ pub fn compare(reference: &Image, test: &Image) -> Result<Comparison, String> {
 ///
 /// # Errors
 /// If the sizes differ or the images are empty.
-pub fn compare_with_heatmap(
-    reference: &Image,
-    test: &Image,
-) -> Result<(Comparison, Image), String> {
+pub fn compare_with_heatmap(reference: &Image, test: &Image) -> Result<(Comparison, Image), String> {
     let (comparison, error) = analyse(reference, test)?;
     let magma = error.apply_color_lut(&nv_flip::magma_lut()).to_vec();
     Ok((comparison, Image::from_srgb8(comparison.width, comparison.height, &magma)))
@@ -118,11 +111,7 @@ pub fn heatmap(reference: &Image, test: &Image) -> Result<Image, String> {
 ///
 /// # Errors
 /// If the sizes differ, the images are empty, or the file cannot be written.
-pub fn write_heatmap(
-    reference: &Image,
-    test: &Image,
-    path: impl AsRef<Path>,
-) -> Result<Comparison, String> {
+pub fn write_heatmap(reference: &Image, test: &Image, path: impl AsRef<Path>) -> Result<Comparison, String> {
     let (comparison, map) = compare_with_heatmap(reference, test)?;
     map.write_png(path).map_err(|e| e.to_string())?;
     Ok(comparison)
@@ -201,8 +190,7 @@ impl Tolerance {
     /// For the workspace's own snapshot tests: no pixel may differ by more than one
     /// 8-bit level (rounding noise across platforms is allowed, anything else is a
     /// change that must be reviewed). FLIP is not consulted.
-    pub const SNAPSHOT: Tolerance =
-        Tolerance { max_flip_mean: f32::INFINITY, max_fraction_over_one_level: 0.0 };
+    pub const SNAPSHOT: Tolerance = Tolerance { max_flip_mean: f32::INFINITY, max_fraction_over_one_level: 0.0 };
 
     /// Whether `comparison` is within this tolerance (both limits inclusive).
     #[must_use]
@@ -221,9 +209,7 @@ mod tests {
 
     /// A smooth 8-bit gradient that stays away from 0 and 255, so ±1 never clamps.
     fn gradient() -> Vec<u8> {
-        (0..W * H * 3)
-            .map(|i| (20 + (i % (W * 3)) * 200 / (W * 3) + (i / (W * 3)) / 4) as u8)
-            .collect()
+        (0..W * H * 3).map(|i| (20 + (i % (W * 3)) * 200 / (W * 3) + (i / (W * 3)) / 4) as u8).collect()
     }
 
     #[test]
@@ -233,10 +219,7 @@ mod tests {
         assert_eq!((c.flip_mean, c.psnr), (0.0, f32::INFINITY));
         assert_eq!((c.max_difference, c.pixels_over_one_level, c.pixels_differing), (0, 0, 0));
         assert!(Tolerance::SNAPSHOT.accepts(&c) && Tolerance::GRADING.accepts(&c));
-        assert!(
-            c.to_string().starts_with("FLIP 0.0000, PSNR inf dB, max diff 0 levels, 0 of 4096"),
-            "{c}"
-        );
+        assert!(c.to_string().starts_with("FLIP 0.0000, PSNR inf dB, max diff 0 levels, 0 of 4096"), "{c}");
     }
 
     #[test]
@@ -250,13 +233,9 @@ mod tests {
                 _ => {}
             }
         }
-        let c = compare(&Image::from_srgb8(W, H, &gradient()), &Image::from_srgb8(W, H, &noisy))
-            .expect("same size");
+        let c = compare(&Image::from_srgb8(W, H, &gradient()), &Image::from_srgb8(W, H, &noisy)).expect("same size");
         assert_eq!((c.max_difference, c.pixels_over_one_level), (1, 0));
-        assert!(
-            c.pixels_differing > 0 && c.flip_mean > 0.0 && c.psnr > 45.0 && c.psnr.is_finite(),
-            "{c}"
-        );
+        assert!(c.pixels_differing > 0 && c.flip_mean > 0.0 && c.psnr > 45.0 && c.psnr.is_finite(), "{c}");
         assert!(Tolerance::SNAPSHOT.accepts(&c));
     }
 
@@ -264,8 +243,7 @@ mod tests {
     fn one_pixel_off_by_ten_levels() {
         let mut changed = gradient();
         changed[3 * (10 * W as usize + 20) + 1] += 10;
-        let c = compare(&Image::from_srgb8(W, H, &gradient()), &Image::from_srgb8(W, H, &changed))
-            .expect("same size");
+        let c = compare(&Image::from_srgb8(W, H, &gradient()), &Image::from_srgb8(W, H, &changed)).expect("same size");
         assert_eq!((c.max_difference, c.pixels_over_one_level, c.pixels_differing), (10, 1, 1));
         // MSE = 10² / (3·64·64), so PSNR = 10·log10(255² · 12288 / 100) ≈ 69.03 dB.
         assert!((c.psnr - 69.03).abs() < 0.01, "{c}");
@@ -290,8 +268,7 @@ mod tests {
         assert_eq!((map.width(), map.height()), (W, H));
         assert!(map.pixels().iter().any(|p| p.max_element() > 0.0));
 
-        let path =
-            std::env::temp_dir().join(format!("common-compare-heat-{}.png", std::process::id()));
+        let path = std::env::temp_dir().join(format!("common-compare-heat-{}.png", std::process::id()));
         let c = write_heatmap(&a, &b, &path).expect("write");
         assert_eq!(crate::image::read_image(&path).expect("read"), map);
         assert!(c.flip_mean > 0.1, "{c}");

@@ -55,52 +55,36 @@ impl fmt::Display for ImageError {
 
 impl std::error::Error for ImageError {}
 
-/// A linear-RGB image: `width × height` pixels, row-major, row 0 at the top.
+/// A `width × height` grid of pixels, row-major, row 0 at the top: pixel `(x, y)`
+/// is at `y · width + x`. [`Image`] holds colours, [`Channel`] one number a pixel.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Image {
+pub struct Buffer<T> {
     width: u32,
     height: u32,
-    pixels: Vec<Rgb>,
+    pixels: Vec<T>,
 }
 
-impl Image {
-    /// A black image.
+/// A linear-RGB image.
+pub type Image = Buffer<Rgb>;
+
+/// One `f32` per pixel: an AOV such as depth (`+∞` on a miss) or object id (exact
+/// integers, `-1` on a miss; `f32` holds every integer up to 2²⁴ = 16 777 216 exactly).
+pub type Channel = Buffer<f32>;
+
+impl<T: Copy> Buffer<T> {
+    /// A buffer with every pixel set to `fill`.
     #[must_use]
-    pub fn new(width: u32, height: u32) -> Self {
-        Self::from_pixels(width, height, vec![Rgb::ZERO; pixel_count(width, height)])
+    pub fn filled(width: u32, height: u32, fill: T) -> Self {
+        Self::from_pixels(width, height, vec![fill; pixel_count(width, height)])
     }
 
-    /// An image from row-major pixels.
+    /// A buffer from row-major pixels.
     ///
     /// # Panics
     /// If `pixels.len() != width · height` (a bug in the caller, not bad input).
     #[must_use]
-    pub fn from_pixels(width: u32, height: u32, pixels: Vec<Rgb>) -> Self {
-        assert_eq!(
-            pixels.len(),
-            pixel_count(width, height),
-            "{width}×{height} image needs that many pixels"
-        );
-        Self { width, height, pixels }
-    }
-
-    /// Decodes row-major 8-bit sRGB bytes (`R G B R G B …`) to linear with [`decode_srgb8`].
-    /// `Image::from_srgb8(w, h, &img.to_srgb8())` gives back exactly `img` whenever
-    /// `img` holds only values that are themselves decoded 8-bit levels.
-    ///
-    /// # Panics
-    /// If `bytes.len() != 3 · width · height`.
-    #[must_use]
-    pub fn from_srgb8(width: u32, height: u32, bytes: &[u8]) -> Self {
-        assert_eq!(
-            bytes.len(),
-            3 * pixel_count(width, height),
-            "{width}×{height} RGB8 image needs 3 bytes a pixel"
-        );
-        let pixels = bytes
-            .chunks_exact(3)
-            .map(|p| Rgb::new(decode_srgb8(p[0]), decode_srgb8(p[1]), decode_srgb8(p[2])))
-            .collect();
+    pub fn from_pixels(width: u32, height: u32, pixels: Vec<T>) -> Self {
+        assert_eq!(pixels.len(), pixel_count(width, height), "a {width}×{height} buffer needs that many pixels");
         Self { width, height, pixels }
     }
 
@@ -119,30 +103,54 @@ impl Image {
     /// The pixel in column `x`, row `y` (row 0 at the top).
     ///
     /// # Panics
-    /// If `(x, y)` lies outside the image.
+    /// If `(x, y)` lies outside the buffer.
     #[must_use]
-    pub fn get(&self, x: u32, y: u32) -> Rgb {
+    pub fn get(&self, x: u32, y: u32) -> T {
         self.pixels[index(self.width, self.height, x, y)]
     }
 
     /// Sets the pixel in column `x`, row `y`.
     ///
     /// # Panics
-    /// If `(x, y)` lies outside the image.
-    pub fn set(&mut self, x: u32, y: u32, c: Rgb) {
-        self.pixels[index(self.width, self.height, x, y)] = c;
+    /// If `(x, y)` lies outside the buffer.
+    pub fn set(&mut self, x: u32, y: u32, v: T) {
+        self.pixels[index(self.width, self.height, x, y)] = v;
     }
 
-    /// All pixels, row-major: pixel `(x, y)` is at `y · width + x`.
+    /// All pixels, row-major.
     #[must_use]
-    pub fn pixels(&self) -> &[Rgb] {
+    pub fn pixels(&self) -> &[T] {
         &self.pixels
     }
 
     /// All pixels, mutable (e.g. for `par_chunks_mut(width)` over rows).
     #[must_use]
-    pub fn pixels_mut(&mut self) -> &mut [Rgb] {
+    pub fn pixels_mut(&mut self) -> &mut [T] {
         &mut self.pixels
+    }
+}
+
+impl Image {
+    /// A black image.
+    #[must_use]
+    pub fn new(width: u32, height: u32) -> Self {
+        Self::filled(width, height, Rgb::ZERO)
+    }
+
+    /// Decodes row-major 8-bit sRGB bytes (`R G B R G B …`) to linear with [`decode_srgb8`].
+    /// `Image::from_srgb8(w, h, &img.to_srgb8())` gives back exactly `img` whenever
+    /// `img` holds only values that are themselves decoded 8-bit levels.
+    ///
+    /// # Panics
+    /// If `bytes.len() != 3 · width · height`.
+    #[must_use]
+    pub fn from_srgb8(width: u32, height: u32, bytes: &[u8]) -> Self {
+        assert_eq!(bytes.len(), 3 * pixel_count(width, height), "{width}×{height} RGB8 image needs 3 bytes a pixel");
+        let pixels = bytes
+            .chunks_exact(3)
+            .map(|p| Rgb::new(decode_srgb8(p[0]), decode_srgb8(p[1]), decode_srgb8(p[2])))
+            .collect();
+        Self { width, height, pixels }
     }
 
     /// The 8-bit sRGB encoding a PNG stores: `R G B R G B …`, row-major, each
@@ -201,87 +209,15 @@ impl Image {
             Some("png") => self.write_png(path),
             Some("exr") => self.write_exr(path),
             Some("ppm") => self.write_ppm(path),
-            Some(other) => Err(ImageError::new(
-                path,
-                format!("unsupported extension .{other} (use .png, .exr or .ppm)"),
-            )),
+            Some(other) => {
+                Err(ImageError::new(path, format!("unsupported extension .{other} (use .png, .exr or .ppm)")))
+            }
             None => Err(ImageError::new(path, "no file extension (use .png, .exr or .ppm)")),
         }
     }
 }
 
-/// One `f32` per pixel, row-major, row 0 at the top: an AOV such as depth
-/// (`+∞` on a miss) or object id (exact integers, `-1` on a miss; `f32` holds every
-/// integer up to 2²⁴ = 16 777 216 exactly).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Channel {
-    width: u32,
-    height: u32,
-    values: Vec<f32>,
-}
-
 impl Channel {
-    /// A channel with every pixel set to `fill`.
-    #[must_use]
-    pub fn new(width: u32, height: u32, fill: f32) -> Self {
-        Self::from_values(width, height, vec![fill; pixel_count(width, height)])
-    }
-
-    /// A channel from row-major values.
-    ///
-    /// # Panics
-    /// If `values.len() != width · height`.
-    #[must_use]
-    pub fn from_values(width: u32, height: u32, values: Vec<f32>) -> Self {
-        assert_eq!(
-            values.len(),
-            pixel_count(width, height),
-            "{width}×{height} channel needs that many values"
-        );
-        Self { width, height, values }
-    }
-
-    /// Width in pixels.
-    #[must_use]
-    pub fn width(&self) -> u32 {
-        self.width
-    }
-
-    /// Height in pixels.
-    #[must_use]
-    pub fn height(&self) -> u32 {
-        self.height
-    }
-
-    /// The value in column `x`, row `y`.
-    ///
-    /// # Panics
-    /// If `(x, y)` lies outside the channel.
-    #[must_use]
-    pub fn get(&self, x: u32, y: u32) -> f32 {
-        self.values[index(self.width, self.height, x, y)]
-    }
-
-    /// Sets the value in column `x`, row `y`.
-    ///
-    /// # Panics
-    /// If `(x, y)` lies outside the channel.
-    pub fn set(&mut self, x: u32, y: u32, v: f32) {
-        self.values[index(self.width, self.height, x, y)] = v;
-    }
-
-    /// All values, row-major.
-    #[must_use]
-    pub fn values(&self) -> &[f32] {
-        &self.values
-    }
-
-    /// All values, mutable.
-    #[must_use]
-    pub fn values_mut(&mut self) -> &mut [f32] {
-        &mut self.values
-    }
-
     /// Writes the values, exactly and unclamped (`±∞` and NaN included), as a 32-bit
     /// float OpenEXR file, atomically.
     ///
@@ -292,7 +228,7 @@ impl Channel {
     /// # Errors
     /// If the channel is empty or the file cannot be written.
     pub fn write_exr(&self, path: impl AsRef<Path>) -> Result<(), ImageError> {
-        let floats = self.values.iter().flat_map(|&v| [v, v, v]).collect();
+        let floats = self.pixels.iter().flat_map(|&v| [v, v, v]).collect();
         write_exr_floats(path.as_ref(), self.width, self.height, floats)
     }
 
@@ -304,14 +240,11 @@ impl Channel {
         let path = path.as_ref();
         let (format, decoded) = decode_file(path)?;
         if format != ImageFormat::OpenExr {
-            return Err(ImageError::new(
-                path,
-                format!("expected an OpenEXR file, found {format:?}"),
-            ));
+            return Err(ImageError::new(path, format!("expected an OpenEXR file, found {format:?}")));
         }
         let rgb = decoded.into_rgb32f();
         let (width, height) = rgb.dimensions();
-        Ok(Self::from_values(width, height, rgb.pixels().map(|p| p.0[0]).collect()))
+        Ok(Self::from_pixels(width, height, rgb.pixels().map(|p| p.0[0]).collect()))
     }
 }
 
@@ -334,32 +267,22 @@ pub fn encode_png(image: &Image) -> Vec<u8> {
 
 fn try_encode_png(image: &Image) -> Result<Vec<u8>, String> {
     if image.width == 0 || image.height == 0 {
-        return Err(format!(
-            "cannot encode an empty {}×{} image as PNG",
-            image.width, image.height
-        ));
+        return Err(format!("cannot encode an empty {}×{} image as PNG", image.width, image.height));
     }
-    let rgb = RgbImage::from_raw(image.width, image.height, image.to_srgb8())
-        .ok_or("pixel buffer has the wrong size")?;
+    let rgb =
+        RgbImage::from_raw(image.width, image.height, image.to_srgb8()).ok_or("pixel buffer has the wrong size")?;
     let mut bytes = Vec::new();
-    let encoder =
-        PngEncoder::new_with_quality(&mut bytes, CompressionType::Best, FilterType::Adaptive);
+    let encoder = PngEncoder::new_with_quality(&mut bytes, CompressionType::Best, FilterType::Adaptive);
     rgb.write_with_encoder(encoder).map_err(|e| format!("PNG encoding failed: {e}"))?;
     Ok(bytes)
 }
 
 /// Encodes `3 · width · height` floats (RGB) as OpenEXR and writes them atomically.
-fn write_exr_floats(
-    path: &Path,
-    width: u32,
-    height: u32,
-    floats: Vec<f32>,
-) -> Result<(), ImageError> {
+fn write_exr_floats(path: &Path, width: u32, height: u32, floats: Vec<f32>) -> Result<(), ImageError> {
     if width == 0 || height == 0 {
         return Err(ImageError::new(path, format!("cannot write an empty {width}×{height} image")));
     }
-    let rgb = Rgb32FImage::from_raw(width, height, floats)
-        .ok_or_else(|| ImageError::new(path, "wrong buffer size"))?;
+    let rgb = Rgb32FImage::from_raw(width, height, floats).ok_or_else(|| ImageError::new(path, "wrong buffer size"))?;
     let mut bytes = Cursor::new(Vec::new());
     rgb.write_to(&mut bytes, ImageFormat::OpenExr)
         .map_err(|e| ImageError::new(path, format!("EXR encoding failed: {e}")))?;
@@ -382,13 +305,8 @@ pub fn read_image(path: impl AsRef<Path>) -> Result<Image, ImageError> {
             let pixels = decoded.into_rgb32f().pixels().map(|p| Rgb::from_array(p.0)).collect();
             Ok(Image::from_pixels(width, height, pixels))
         }
-        ImageFormat::Png | ImageFormat::Pnm => {
-            Ok(Image::from_srgb8(width, height, decoded.into_rgb8().as_raw()))
-        }
-        other => Err(ImageError::new(
-            path,
-            format!("{other:?} images are not supported (use PNG, EXR or PPM)"),
-        )),
+        ImageFormat::Png | ImageFormat::Pnm => Ok(Image::from_srgb8(width, height, decoded.into_rgb8().as_raw())),
+        other => Err(ImageError::new(path, format!("{other:?} images are not supported (use PNG, EXR or PPM)"))),
     }
 }
 
@@ -397,12 +315,9 @@ fn decode_file(path: &Path) -> Result<(ImageFormat, DynamicImage), ImageError> {
     let reader = ImageReader::open(path)
         .and_then(ImageReader::with_guessed_format)
         .map_err(|e| ImageError::new(path, format!("cannot read: {e}")))?;
-    let format = reader.format().ok_or_else(|| {
-        ImageError::new(path, "not a recognised image file (use PNG, EXR or PPM)")
-    })?;
-    let decoded = reader
-        .decode()
-        .map_err(|e| ImageError::new(path, format!("cannot decode {format:?}: {e}")))?;
+    let format =
+        reader.format().ok_or_else(|| ImageError::new(path, "not a recognised image file (use PNG, EXR or PPM)"))?;
+    let decoded = reader.decode().map_err(|e| ImageError::new(path, format!("cannot decode {format:?}: {e}")))?;
     Ok((format, decoded))
 }
 
@@ -416,9 +331,8 @@ fn decode_file(path: &Path) -> Result<(ImageFormat, DynamicImage), ImageError> {
 /// the message names `path`.
 pub fn write_atomic(path: impl AsRef<Path>, bytes: &[u8]) -> io::Result<()> {
     let path = path.as_ref();
-    write_atomic_inner(path, bytes).map_err(|e| {
-        io::Error::new(e.kind(), format!("{}: {}", path.display(), describe(path, &e)))
-    })
+    write_atomic_inner(path, bytes)
+        .map_err(|e| io::Error::new(e.kind(), format!("{}: {}", path.display(), describe(path, &e))))
 }
 
 fn write_file(path: &Path, bytes: &[u8]) -> Result<(), ImageError> {
@@ -441,16 +355,10 @@ fn parent_dir(path: &Path) -> &Path {
 fn write_atomic_inner(path: &Path, bytes: &[u8]) -> io::Result<()> {
     // A per-process counter keeps two threads writing the same target apart.
     static COUNTER: AtomicU64 = AtomicU64::new(0);
-    let name = path
-        .file_name()
-        .ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "not a file name"))?;
+    let name = path.file_name().ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "not a file name"))?;
     let mut tmp_name = OsString::from(".");
     tmp_name.push(name);
-    tmp_name.push(format!(
-        ".tmp-{}-{}",
-        std::process::id(),
-        COUNTER.fetch_add(1, Ordering::Relaxed)
-    ));
+    tmp_name.push(format!(".tmp-{}-{}", std::process::id(), COUNTER.fetch_add(1, Ordering::Relaxed)));
     let tmp = parent_dir(path).join(tmp_name);
 
     let result = fs::File::create(&tmp)
@@ -531,8 +439,7 @@ mod tests {
     #[test]
     fn exr_round_trip_is_exact_and_unclamped() {
         let dir = scratch_dir("exr");
-        let pixels =
-            vec![Rgb::new(0.0, 0.18, 1.0), Rgb::new(1.5, 1e6, -0.25), Rgb::new(1e-7, 3.0, 0.5)];
+        let pixels = vec![Rgb::new(0.0, 0.18, 1.0), Rgb::new(1.5, 1e6, -0.25), Rgb::new(1e-7, 3.0, 0.5)];
         let img = Image::from_pixels(3, 1, pixels);
         img.save(dir.join("a.EXR")).expect("write");
         assert_eq!(read_image(dir.join("a.EXR")).expect("read"), img);
@@ -541,11 +448,11 @@ mod tests {
     #[test]
     fn channel_exr_keeps_infinity_and_ids() {
         let dir = scratch_dir("channel");
-        let depth = Channel::from_values(2, 2, vec![1.25, f32::INFINITY, 1e5, 0.0]);
+        let depth = Channel::from_pixels(2, 2, vec![1.25, f32::INFINITY, 1e5, 0.0]);
         depth.write_exr(dir.join("depth.exr")).expect("write");
         assert_eq!(Channel::read_exr(dir.join("depth.exr")).expect("read"), depth);
 
-        let mut ids = Channel::new(2, 1, -1.0);
+        let mut ids = Channel::filled(2, 1, -1.0);
         ids.set(1, 0, 16_777_216.0);
         ids.write_exr(dir.join("id.exr")).expect("write");
         assert_eq!(Channel::read_exr(dir.join("id.exr")).expect("read"), ids);
@@ -570,8 +477,7 @@ mod tests {
         fs::write(&target, b"old contents").expect("write old");
         all_levels().save(&target).expect("replace");
         assert_eq!(fs::read(&target).expect("read"), encode_png(&all_levels()));
-        let names: Vec<_> =
-            fs::read_dir(&dir.0).expect("list").map(|e| e.expect("entry").file_name()).collect();
+        let names: Vec<_> = fs::read_dir(&dir.0).expect("list").map(|e| e.expect("entry").file_name()).collect();
         assert_eq!(names, [OsString::from("out.png")]);
 
         write_atomic(dir.join("stats.json"), b"{}").expect("write json");

@@ -48,10 +48,7 @@ impl Transform {
     #[inline]
     #[must_use]
     pub fn ray_to_object(&self, ray: &Ray) -> Ray {
-        Ray::new(
-            self.object_from_world.transform_point3(ray.origin),
-            self.object_from_world.transform_vector3(ray.dir),
-        )
+        Ray::new(self.object_from_world.transform_point3(ray.origin), self.object_from_world.transform_vector3(ray.dir))
     }
 
     /// A point from object to world space.

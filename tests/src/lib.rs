@@ -10,7 +10,7 @@
 use std::path::{Path, PathBuf};
 
 use common::compare::{self, Tolerance};
-use common::image::{encode_png, Image};
+use common::image::{Image, encode_png};
 use common::render::RenderOptions;
 use common::scene::{self, Scene};
 
@@ -112,25 +112,44 @@ fn fxhash(bytes: &[u8]) -> u64 {
 pub fn check_against_reference(test_file: &str, name: &str, image: &Image) -> Vec<u8> {
     let stem = Path::new(test_file).file_stem().and_then(|s| s.to_str()).unwrap_or("tests");
     let dir = workspace_root().join("tests").join("tests").join("snapshots");
-    let base = dir.join(format!("{stem}__{name}"));
-    let pinned = base.with_extension("snap.png");
-    let bytes = encode_png(image);
-    match common::image::read_image(&pinned) {
-        Ok(reference) => match compare::compare(&reference, image) {
-            Ok(c) if Tolerance::SNAPSHOT.accepts(&c) => {}
-            Ok(c) => {
-                let failed = base.with_extension("failed.png");
-                let heat = base.with_extension("heatmap.png");
-                image.write_png(&failed).expect("write failed image");
-                compare::write_heatmap(&reference, image, &heat).expect("write heat map");
-                eprintln!("snapshot `{name}` differs from its reference: {c}");
-                eprintln!("  new image: {}\n  heat map:  {}", failed.display(), heat.display());
-            }
-            Err(e) => eprintln!("snapshot `{name}`: {e}"),
-        },
-        Err(_) => eprintln!("snapshot `{name}` has no pinned reference yet ({})", pinned.display()),
+    if let Some(c) = diagnose(&dir.join(format!("{stem}__{name}")), image) {
+        eprintln!("snapshot `{name}`: {c}");
     }
-    bytes
+    encode_png(image)
+}
+
+/// Compares `image` with the pinned `<base>.snap.png`. On a difference beyond
+/// [`Tolerance::SNAPSHOT`] it writes `<base>.failed.png` and `<base>.heatmap.png` and
+/// returns a report naming them and the numbers; on a match it removes what an
+/// earlier failure left behind and returns `None`.
+///
+/// # Panics
+/// If the diagnostic files cannot be written.
+#[must_use]
+pub fn diagnose(base: &Path, image: &Image) -> Option<String> {
+    let with = |ext: &str| PathBuf::from(format!("{}.{ext}", base.display()));
+    let (pinned, failed, heat) = (with("snap.png"), with("failed.png"), with("heatmap.png"));
+    let reference = match common::image::read_image(&pinned) {
+        Ok(r) => r,
+        Err(_) => return Some(format!("no pinned reference yet ({})", pinned.display())),
+    };
+    match compare::compare(&reference, image) {
+        Ok(c) if Tolerance::SNAPSHOT.accepts(&c) => {
+            let _ = std::fs::remove_file(&failed);
+            let _ = std::fs::remove_file(&heat);
+            None
+        }
+        Ok(c) => {
+            image.write_png(&failed).expect("write the new image");
+            compare::write_heatmap(&reference, image, &heat).expect("write the heat map");
+            Some(format!(
+                "differs from its reference: {c}\n  new image: {}\n  heat map:  {}",
+                failed.display(),
+                heat.display()
+            ))
+        }
+        Err(e) => Some(e),
+    }
 }
 
 /// Asserts that `image` matches the pinned reference image `name` (see

@@ -44,7 +44,7 @@ fn assignment_1_layout_and_id_aov() {
     // Objects in scene order: 0 bunny, 1 sphere z=+1, 2 sphere z=−1.
     assert_eq!(scene.objects[1].name.as_deref(), Some("sphere z=+1"));
     let mut seen = std::collections::BTreeSet::new();
-    for v in id.values() {
+    for v in id.pixels() {
         assert_eq!(v.fract(), 0.0, "ids are exact integers");
         seen.insert(*v as i32);
     }
@@ -81,7 +81,9 @@ fn images_are_bit_identical_for_any_thread_count() {
         a1_casting::render(&scene, &opts).unwrap()
     };
     let (one, two, five) = (render(1), render(2), render(5));
-    let bits = |o: &common::render::RenderOutput| o.image.pixels().iter().flat_map(|p| p.to_array().map(f32::to_bits)).collect::<Vec<_>>();
+    let bits = |o: &common::render::RenderOutput| {
+        o.image.pixels().iter().flat_map(|p| p.to_array().map(f32::to_bits)).collect::<Vec<_>>()
+    };
     assert_eq!(bits(&one), bits(&two));
     assert_eq!(bits(&one), bits(&five));
     assert_eq!(one.stats, two.stats);
@@ -91,7 +93,13 @@ fn images_are_bit_identical_for_any_thread_count() {
 fn scene_with(objects: Vec<Object>) -> Scene {
     Scene {
         source: None,
-        camera: CameraSpec { eye: Vec3::new(0.0, 0.0, 10.0), view: -Vec3::Z, up: Vec3::Y, fov_degrees: 40.0, distance: 1.0 },
+        camera: CameraSpec {
+            eye: Vec3::new(0.0, 0.0, 10.0),
+            view: -Vec3::Z,
+            up: Vec3::Y,
+            fov_degrees: 40.0,
+            distance: 1.0,
+        },
         settings: RenderSettings { width: 48, height: 48, ..Default::default() },
         background: Vec3::ZERO,
         ambient: Vec3::ONE,
@@ -139,9 +147,16 @@ fn transformed_mesh_matches_the_flattened_mesh() {
     let m = DMat4::from_translation(DVec3::new(0.5, -0.25, 0.0))
         * DMat4::from_axis_angle(DVec3::new(1.0, 1.0, 0.0).normalize(), 0.9)
         * DMat4::from_scale(DVec3::new(1.5, 1.0, 0.75));
-    let flattened = Mesh { positions: mesh.positions.iter().map(|p| m.as_mat4().transform_point3(*p)).collect(), ..mesh.clone() };
-    let instanced = scene_with(vec![Object { name: None, shape: Shape::Mesh(Arc::new(mesh)), material: 0, transform: transform(m) }]);
-    let flat = scene_with(vec![Object { name: None, shape: Shape::Mesh(Arc::new(flattened)), material: 0, transform: None }]);
+    let flattened =
+        Mesh { positions: mesh.positions.iter().map(|p| m.as_mat4().transform_point3(*p)).collect(), ..mesh.clone() };
+    let instanced = scene_with(vec![Object {
+        name: None,
+        shape: Shape::Mesh(Arc::new(mesh)),
+        material: 0,
+        transform: transform(m),
+    }]);
+    let flat =
+        scene_with(vec![Object { name: None, shape: Shape::Mesh(Arc::new(flattened)), material: 0, transform: None }]);
     let (a, b) = (render_a1(&instanced), render_a1(&flat));
     let differing = a.pixels().iter().zip(b.pixels()).filter(|(x, y)| x != y).count();
     let hits = a.pixels().iter().filter(|p| **p != Vec3::ZERO).count();

@@ -5,7 +5,7 @@
 //! one sphere missing.
 
 use common::camera::Camera;
-use common::compare::{compare, Tolerance};
+use common::compare::{Tolerance, compare};
 use common::image::Image;
 use common::scene::{self, Scene};
 use tests::render_a1;

@@ -289,10 +289,7 @@ pub fn load(path: &std::path::Path, warnings: &mut Vec<String>) -> Result<Scene,
     let mut scene = match ext.as_deref() {
         Some("toml") => toml_format::load(path, warnings)?,
         _ => {
-            return Err(SceneError::in_file(
-                path,
-                "unknown scene format: expected a .toml scene file",
-            ));
+            return Err(SceneError::in_file(path, "unknown scene format: expected a .toml scene file"));
         }
     };
     scene.source = Some(path.to_path_buf());

@@ -45,12 +45,12 @@ use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use serde::Deserialize;
+use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use toml::Spanned;
 
 use super::error::{line_column, suggest};
-use super::{generate, obj, smf, Light, Material, Mesh, NormalMode, Object, RenderSettings, Scene, SceneError, Shape};
+use super::{Light, Material, Mesh, NormalMode, Object, RenderSettings, Scene, SceneError, Shape, generate, obj, smf};
 use crate::camera::{Camera, CameraSpec};
 use crate::color::Rgb;
 use crate::math::{DMat4, Vec3};
@@ -61,7 +61,8 @@ use crate::transform::Transform;
 /// # Errors
 /// A [`SceneError`] naming the file, line and column of the first problem.
 pub fn load(path: &Path, warnings: &mut Vec<String>) -> Result<Scene, SceneError> {
-    let text = std::fs::read_to_string(path).map_err(|e| SceneError::in_file(path, format!("cannot read scene: {e}")))?;
+    let text =
+        std::fs::read_to_string(path).map_err(|e| SceneError::in_file(path, format!("cannot read scene: {e}")))?;
     parse(&text, Some(path), warnings)
 }
 
@@ -166,17 +167,8 @@ struct RawMaterial {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 enum RawLight {
-    Point {
-        position: V3,
-        color: Option<RgbSpec>,
-        intensity: Option<Real>,
-        attenuation: Option<V3>,
-    },
-    Directional {
-        direction: V3,
-        color: Option<RgbSpec>,
-        intensity: Option<Real>,
-    },
+    Point { position: V3, color: Option<RgbSpec>, intensity: Option<Real>, attenuation: Option<V3> },
+    Directional { direction: V3, color: Option<RgbSpec>, intensity: Option<Real> },
 }
 
 #[derive(Deserialize)]
@@ -246,7 +238,10 @@ impl From<NormalSpec> for NormalMode {
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 enum TransformStep {
     Translate(V3),
-    Rotate { axis: V3, degrees: Real },
+    Rotate {
+        axis: V3,
+        degrees: Real,
+    },
     Scale(ScaleSpec),
     /// Row-major 4×4 (or 3×4) matrix, applied to column vectors.
     Matrix(Vec<Vec<Real>>),
@@ -412,7 +407,8 @@ impl<F: Fn(Range<usize>, String) -> SceneError> Builder<'_, F> {
         for (name, m) in &raw.materials {
             self.add_material(material(name, m));
         }
-        let lights = raw.lights.iter().map(|l| light(l.get_ref()).map_err(|m| at(l.span(), m))).collect::<Result<_, _>>()?;
+        let lights =
+            raw.lights.iter().map(|l| light(l.get_ref()).map_err(|m| at(l.span(), m))).collect::<Result<_, _>>()?;
         let mut objects = Vec::with_capacity(raw.objects.len());
         for o in &raw.objects {
             objects.push(self.object(o)?);
@@ -477,15 +473,22 @@ impl<F: Fn(Range<usize>, String) -> SceneError> Builder<'_, F> {
             })?),
             None => None,
         };
-        let kinds = [o.sphere.is_some(), o.triangle.is_some(), o.mesh.is_some(), o.icosphere.is_some(), o.torus.is_some()];
+        let kinds =
+            [o.sphere.is_some(), o.triangle.is_some(), o.mesh.is_some(), o.icosphere.is_some(), o.torus.is_some()];
         let count = kinds.iter().filter(|&&k| k).count();
         if count != 1 {
             let what = if count == 0 { "has no shape" } else { "has more than one shape" };
-            return Err(at(raw.span(), format!("object {what}: give exactly one of `sphere`, `triangle`, `mesh`, `icosphere`, `torus`")));
+            return Err(at(
+                raw.span(),
+                format!("object {what}: give exactly one of `sphere`, `triangle`, `mesh`, `icosphere`, `torus`"),
+            ));
         }
         let shape = if let Some(s) = &o.sphere {
             if s.radius.get_ref().0 <= 0.0 {
-                return Err(at(s.radius.span(), format!("sphere radius must be positive, not {}", s.radius.get_ref().0)));
+                return Err(at(
+                    s.radius.span(),
+                    format!("sphere radius must be positive, not {}", s.radius.get_ref().0),
+                ));
             }
             Shape::Sphere { center: s.center.0, radius: s.radius.get_ref().0 }
         } else if let Some(t) = &o.triangle {
@@ -496,7 +499,10 @@ impl<F: Fn(Range<usize>, String) -> SceneError> Builder<'_, F> {
         } else if let Some(ico) = &o.icosphere {
             let n = *ico.subdivisions.get_ref();
             if n > 8 {
-                return Err(at(ico.subdivisions.span(), format!("icosphere subdivisions {n} is more than 8 (20·4⁸ = 1.3M triangles)")));
+                return Err(at(
+                    ico.subdivisions.span(),
+                    format!("icosphere subdivisions {n} is more than 8 (20·4⁸ = 1.3M triangles)"),
+                ));
             }
             let mut mesh = generate::icosphere(n);
             mesh.normal_mode = ico.normals.map_or(NormalMode::Smooth, Into::into);
@@ -635,4 +641,96 @@ fn light(raw: &RawLight) -> Result<Light, String> {
             color: power(color, intensity),
         },
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse_ok(text: &str) -> Scene {
+        parse(text, None, &mut Vec::new()).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    fn parse_err(text: &str) -> SceneError {
+        parse(text, None, &mut Vec::new()).expect_err("an error")
+    }
+
+    const CAMERA: &str = "[camera]\neye = [0, 0, 5]\nlook_at = [0, 0, 0]\nfov = 45\n";
+
+    #[test]
+    fn the_embedded_default_scene_loads() {
+        let scene = super::super::default_scene(&mut Vec::new()).unwrap();
+        assert!(scene.objects.len() >= 5 && scene.lights.len() == 2);
+        assert!(scene.objects.iter().any(|o| matches!(o.shape, Shape::Mesh(_))), "it has a generated mesh");
+    }
+
+    #[test]
+    fn materials_lights_and_defaults() {
+        let scene = parse_ok(&format!(
+            "background = 0.5\n{CAMERA}\n[materials.glass]\ncolor = [1, 0.5, 0.25]\nkt = 0.9\nkr = [0.1, 0.2, 0.3]\nior = 1.5\nfresnel = true\n\n\
+             [[lights]]\npoint = {{ position = [1, 2, 3], intensity = 2, attenuation = [1, 0.5, 0] }}\n\
+             [[lights]]\ndirectional = {{ direction = [0, -2, 0], color = [1, 0, 0] }}\n\
+             [[objects]]\nsphere = {{ center = [0, 0, 0], radius = 1 }}\nmaterial = \"glass\"\n\
+             [[objects]]\ntriangle = [[0, 0, 0], [1, 0, 0], [0, 1, 0]]\n"
+        ));
+        assert_eq!(scene.background, Rgb::splat(0.5));
+        assert_eq!((scene.settings.width, scene.settings.height, scene.settings.max_depth), (512, 512, 5));
+        let glass = &scene.materials[scene.objects[0].material as usize];
+        assert_eq!(
+            (glass.color, glass.kt, glass.kr, glass.ior, glass.fresnel),
+            (Vec3::new(1.0, 0.5, 0.25), Rgb::splat(0.9), Vec3::new(0.1, 0.2, 0.3), 1.5, true)
+        );
+        assert_eq!(scene.materials[scene.objects[1].material as usize].name, "default");
+        assert_eq!(
+            scene.lights[0],
+            Light::Point {
+                position: Vec3::new(1.0, 2.0, 3.0),
+                color: Rgb::splat(2.0),
+                attenuation: Vec3::new(1.0, 0.5, 0.0)
+            }
+        );
+        assert_eq!(scene.lights[1], Light::Directional { direction: -Vec3::Y, color: Vec3::X });
+        assert_eq!(scene.camera.view, Vec3::new(0.0, 0.0, -5.0));
+    }
+
+    #[test]
+    fn transform_steps_apply_in_the_order_written() {
+        let scene = parse_ok(&format!(
+            "{CAMERA}\n[[objects]]\nsphere = {{ center = [0, 0, 0], radius = 1 }}\n\
+             transform = [{{ translate = [1, 0, 0] }}, {{ rotate = {{ axis = [0, 0, 1], degrees = 90 }} }}, {{ scale = 2 }}]\n"
+        ));
+        let t = scene.objects[0].transform.unwrap();
+        // (0,0,0) → translate (1,0,0) → rotate 90° about z (0,1,0) → scale (0,2,0).
+        assert!((t.point_to_world(Vec3::ZERO) - Vec3::new(0.0, 2.0, 0.0)).length() < 1e-6);
+        let m = parse_ok(&format!(
+            "{CAMERA}\n[[objects]]\nsphere = {{ center = [0, 0, 0], radius = 1 }}\ntransform = [{{ matrix = [[1, 0, 0, 3], [0, 1, 0, 0], [0, 0, 1, 0]] }}]\n"
+        ));
+        assert_eq!(m.objects[0].transform.unwrap().point_to_world(Vec3::ZERO), Vec3::new(3.0, 0.0, 0.0));
+        let e = parse_err(&format!(
+            "{CAMERA}\n[[objects]]\nsphere = {{ center = [0, 0, 0], radius = 1 }}\ntransform = [{{ scale = [1, 0, 1] }}]\n"
+        ));
+        assert!(e.message.contains("singular") && e.line == Some(8), "{e}");
+    }
+
+    #[test]
+    fn structural_errors_name_their_place() {
+        let e = parse_err(&format!("{CAMERA}\n[[objects]]\nmaterial = \"x\"\n"));
+        assert!(e.message.contains("unknown material"), "{e}");
+        let e = parse_err(&format!("{CAMERA}\n[[objects]]\nname = \"nothing\"\n"));
+        assert!(e.message.contains("has no shape") && e.line == Some(6), "{e}");
+        let e = parse_err(&format!(
+            "{CAMERA}\n[[objects]]\nsphere = {{ center = [0, 0, 0], radius = 1 }}\ntriangle = [[0, 0, 0], [1, 0, 0], [0, 1, 0]]\n"
+        ));
+        assert!(e.message.contains("more than one shape"), "{e}");
+        let e = parse_err("[camera]\neye = [0, 0, 5]\ndirection = [0, 0, -1]\nlook_at = [0, 0, 0]\nfov = 45\n");
+        assert!(e.message.contains("not both") && e.line == Some(1), "{e}");
+        let e = parse_err(&format!("{CAMERA}\n[imag]\nwidth = 3\n"));
+        assert!(e.message.contains("did you mean `image`?") && e.line == Some(6), "{e}");
+        let e = parse_err("[camera]\neye = [0, 0]\nlook_at = [0, 0, 0]\nfov = 45\n");
+        assert!(e.message.contains("3 numbers") && e.line == Some(2), "{e}");
+        let e = parse_err(&format!("{CAMERA}\n[[lights]]\ndirectional = {{ direction = [0, 0, 0] }}\n"));
+        assert!(e.message.contains("zero length"), "{e}");
+        let e = parse_err(&format!("{CAMERA}\n[[objects]]\nmesh = {{ file = \"@shared/none.smf\" }}\n"));
+        assert!(e.message.contains("none.smf"), "{e}");
+    }
 }
