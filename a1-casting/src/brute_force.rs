@@ -7,6 +7,7 @@ use common::render::Aggregate;
 use common::scene::{Object, Scene, Shape};
 use common::stats::RayStats;
 
+use crate::cone::Cone;
 use crate::sphere::Sphere;
 use crate::surface::{PrimitiveHit, resolve};
 use crate::triangle::{self, TriangleRay};
@@ -38,6 +39,14 @@ impl<'s> BruteForce<'s> {
                     if let Some(t) = (Sphere { center: *center, radius: *radius }).intersect(&local, t_max) {
                         t_max = t;
                         closest = Some(PrimitiveHit { t, object: id, primitive: 0, b: Default::default() });
+                    }
+                }
+                Shape::Cone { base, base_radius, apex, apex_radius, capped } => {
+                    stats.primitive_tests += 1;
+                    let cone = Cone { base: *base, base_radius: *base_radius, apex: *apex, apex_radius: *apex_radius, capped: *capped };
+                    if let Some((t, part)) = cone.intersect(&local, t_max) {
+                        t_max = t;
+                        closest = Some(PrimitiveHit { t, object: id, primitive: part as u32, b: Default::default() });
                     }
                 }
                 Shape::Triangle { vertices } => {

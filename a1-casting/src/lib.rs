@@ -2,6 +2,7 @@
 //!
 //! What this stage adds to `common`:
 //! * [`sphere`]: ray/sphere intersection without catastrophic cancellation;
+//! * [`cone`]: truncated cones and cylinders, open (as NFF's) or capped;
 //! * [`triangle`]: the course's barycentric (Cramer) method, and the watertight test
 //!   the renderer uses;
 //! * [`surface`]: turning the closest candidate into a full hit (normals, uv,
@@ -15,6 +16,7 @@
 //! Start reading at [`pipeline`], which plugs these into the shared render loop.
 
 pub mod brute_force;
+pub mod cone;
 pub mod flat;
 pub mod sphere;
 pub mod surface;

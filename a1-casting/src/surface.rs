@@ -7,6 +7,7 @@ use common::ray::{Hit, Ray};
 use common::scene::{Mesh, NormalMode, Object, Shape};
 use common::transform::Transform;
 
+use crate::cone::{Cone, ConePart};
 use crate::sphere::{Sphere, SurfacePoint};
 use crate::triangle;
 
@@ -17,7 +18,7 @@ pub struct PrimitiveHit {
     pub t: f32,
     /// Object index in scene order.
     pub object: u32,
-    /// Triangle index within a mesh (0 for other shapes).
+    /// Triangle index within a mesh, the [`ConePart`] of a cone, 0 for other shapes.
     pub primitive: u32,
     /// Barycentric weights on a triangle (unused for spheres).
     pub b: Vec3,
@@ -30,6 +31,12 @@ pub fn resolve(object: &Object, candidate: PrimitiveHit, ray: &Ray) -> Hit {
     let (sp, shading, material) = match &object.shape {
         Shape::Sphere { center, radius } => {
             let sp = Sphere { center: *center, radius: *radius }.surface(&local_ray, candidate.t);
+            (sp, sp.normal, object.material)
+        }
+        Shape::Cone { base, base_radius, apex, apex_radius, capped } => {
+            let cone = Cone { base: *base, base_radius: *base_radius, apex: *apex, apex_radius: *apex_radius, capped: *capped };
+            let part = [ConePart::Side, ConePart::BaseCap, ConePart::ApexCap][candidate.primitive as usize];
+            let sp = cone.surface(&local_ray, candidate.t, part);
             (sp, sp.normal, object.material)
         }
         Shape::Triangle { vertices } => {

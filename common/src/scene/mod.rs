@@ -162,6 +162,20 @@ pub enum Shape {
         /// The three vertices.
         vertices: [Vec3; 3],
     },
+    /// A truncated cone between two circular rims (a cylinder when the radii are
+    /// equal), as NFF's `c`. Without caps it is an open tube.
+    Cone {
+        /// Centre of the base rim.
+        base: Vec3,
+        /// Radius of the base rim (≥ 0).
+        base_radius: f32,
+        /// Centre of the apex rim (≠ base).
+        apex: Vec3,
+        /// Radius of the apex rim (≥ 0; 0 is a pointed cone).
+        apex_radius: f32,
+        /// Whether the rims are closed by flat discs.
+        capped: bool,
+    },
     /// A triangle mesh, shared (an object may reuse a mesh another object uses).
     Mesh(Arc<Mesh>),
 }
@@ -254,7 +268,7 @@ impl Scene {
             .map(|o| match &o.shape {
                 Shape::Triangle { .. } => 1,
                 Shape::Mesh(m) => m.triangles.len(),
-                Shape::Sphere { .. } => 0,
+                Shape::Sphere { .. } | Shape::Cone { .. } => 0,
             })
             .sum()
     }

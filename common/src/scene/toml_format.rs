@@ -30,7 +30,9 @@
 //! transform = [{ rotate = { axis = [0, 1, 0], degrees = 90 } }, { translate = [0, 0.5, 0] }]
 //! ```
 //!
-//! Shapes: `sphere`, `triangle = [[x,y,z], [x,y,z], [x,y,z]]`, `mesh = { file }` (SMF or
+//! Shapes: `sphere`, `triangle = [[x,y,z], [x,y,z], [x,y,z]]`, `cone = { base, base_radius,
+//! apex, apex_radius, capped }`, `cylinder = { base, apex, radius, capped }` (capped by
+//! default), `mesh = { file }` (SMF or
 //! OBJ, relative to the scene file; `@shared/…` is the third-party scene folder),
 //! `icosphere = { subdivisions }` and `torus = { major_radius, minor_radius }`
 //! (meshes the project generates). A `transform` is a list of `translate`,
@@ -180,6 +182,8 @@ struct RawObject {
     mesh: Option<RawMesh>,
     icosphere: Option<RawIcosphere>,
     torus: Option<RawTorus>,
+    cone: Option<Spanned<RawCone>>,
+    cylinder: Option<Spanned<RawCylinder>>,
     material: Option<Spanned<String>>,
     transform: Option<Spanned<Vec<TransformStep>>>,
 }
@@ -189,6 +193,31 @@ struct RawObject {
 struct RawSphere {
     center: V3,
     radius: Spanned<Real>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCone {
+    base: V3,
+    base_radius: Real,
+    apex: V3,
+    apex_radius: Real,
+    #[serde(default = "yes")]
+    capped: bool,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCylinder {
+    base: V3,
+    apex: V3,
+    radius: Real,
+    #[serde(default = "yes")]
+    capped: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 #[derive(Deserialize)]
@@ -480,7 +509,7 @@ impl<F: Fn(Range<usize>, String) -> SceneError> Builder<'_, F> {
             let what = if count == 0 { "has no shape" } else { "has more than one shape" };
             return Err(at(
                 raw.span(),
-                format!("object {what}: give exactly one of `sphere`, `triangle`, `mesh`, `icosphere`, `torus`"),
+                format!("object {what}: give exactly one of `sphere`, `triangle`, `mesh`, `icosphere`, `torus`, `cone`, `cylinder`"),
             ));
         }
         let shape = if let Some(s) = &o.sphere {
@@ -517,6 +546,12 @@ impl<F: Fn(Range<usize>, String) -> SceneError> Builder<'_, F> {
             let mut mesh = generate::torus(major, minor, t.rings.unwrap_or(48), t.sides.unwrap_or(24));
             mesh.normal_mode = t.normals.map_or(NormalMode::Smooth, Into::into);
             Shape::Mesh(Arc::new(mesh))
+        } else if let Some(c) = &o.cone {
+            let r = c.get_ref();
+            cone_shape(r.base.0, r.base_radius.0, r.apex.0, r.apex_radius.0, r.capped).map_err(|m| at(c.span(), m))?
+        } else if let Some(c) = &o.cylinder {
+            let r = c.get_ref();
+            cone_shape(r.base.0, r.radius.0, r.apex.0, r.radius.0, r.capped).map_err(|m| at(c.span(), m))?
         } else {
             unreachable!("exactly one shape was checked above")
         };
@@ -587,6 +622,17 @@ impl<F: Fn(Range<usize>, String) -> SceneError> Builder<'_, F> {
         self.meshes.insert(key, mesh.clone());
         Ok(mesh)
     }
+}
+
+/// A cone or cylinder, checked: the rims must differ and the radii be ≥ 0, not both 0.
+fn cone_shape(base: Vec3, base_radius: f32, apex: Vec3, apex_radius: f32, capped: bool) -> Result<Shape, String> {
+    if base == apex {
+        return Err("the base and apex of a cone must differ".into());
+    }
+    if base_radius < 0.0 || apex_radius < 0.0 || base_radius + apex_radius == 0.0 {
+        return Err(format!("cone radii must be ≥ 0 and not both 0, not {base_radius} and {apex_radius}"));
+    }
+    Ok(Shape::Cone { base, base_radius, apex, apex_radius, capped })
 }
 
 /// Resolves a mesh path: `@shared/…` inside the third-party scene folder, anything
