@@ -25,6 +25,7 @@ pub mod triangle;
 use common::camera::Camera;
 use common::cli::{NoFlags, Stage, StageOutput};
 use common::render::{Pipeline, PixelCenter, RenderOptions, RenderOutput, World};
+use common::scene::summary::Feature;
 use common::scene::Scene;
 
 use crate::brute_force::BruteForce;
@@ -58,6 +59,7 @@ pub struct A1Casting;
 
 impl Stage for A1Casting {
     type Flags = NoFlags;
+    const IGNORES: &'static [Feature] = &Feature::ALL;
 
     fn render(scene: &Scene, _flags: &NoFlags, opts: &RenderOptions) -> Result<StageOutput, String> {
         Ok(StageOutput { output: render(scene, opts)?, seconds_build: 0.0 })

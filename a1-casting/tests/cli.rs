@@ -255,3 +255,22 @@ fn compare_reports_and_grades() {
     let o = run(&["compare", a.to_str().unwrap(), small.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1), "size mismatch is an error");
 }
+
+/// `info` counts what a scene holds; a render says once what this stage ignores.
+#[test]
+fn info_and_ignored_features() {
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes/default.toml");
+    let o = run(&["info", scene.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for line in ["spheres    3", "triangles  2", "meshes     2", "lights       2 (1 point, 1 directional)", "1 glass"] {
+        assert!(text.contains(line), "`{line}` not in:\n{text}");
+    }
+    let dir = scratch("ignored");
+    let o = run(&["-o", dir.join("o.png").to_str().unwrap(), "--size", "16x12"]);
+    let err = stderr(&o);
+    assert_eq!(err.matches("ignoring 2 lights (shading arrives in a2-shading)").count(), 1, "{err}");
+    assert!(err.contains("ignoring 1 transparent materials (refraction arrives in a6-refract)"), "{err}");
+    let quiet = run(&["-o", dir.join("o.png").to_str().unwrap(), "--size", "16x12", "--quiet"]);
+    assert!(stderr(&quiet).is_empty(), "--quiet prints nothing: {}", stderr(&quiet));
+}

@@ -13,6 +13,7 @@ use crate::aov::AovSet;
 use crate::compare::{self, Tolerance};
 use crate::image::{read_image, write_atomic};
 use crate::render::{RenderOptions, RenderOutput};
+use crate::scene::summary::{ignored_features, Feature, SceneSummary};
 use crate::scene::{self, Scene, SceneError};
 use crate::stats::RayStats;
 
@@ -20,6 +21,9 @@ use crate::stats::RayStats;
 pub trait Stage {
     /// The stage's own flags (`NoFlags` if it has none).
     type Flags: Args;
+
+    /// Scene features this stage renders without (reported once per render).
+    const IGNORES: &'static [Feature];
 
     /// Renders `scene` with this stage. The returned build time is what the stage
     /// spent preparing (e.g. building a BVH) before the first ray.
@@ -56,6 +60,12 @@ pub struct Cli<F: Args> {
 
 #[derive(Subcommand, Debug)]
 enum Command {
+    /// Print what a scene contains: primitives by kind, triangles, lights, materials
+    /// by kind, bounds and camera.
+    Info {
+        /// The scene file.
+        scene: PathBuf,
+    },
     /// Compare image B against reference A: FLIP, PSNR, max difference and the number
     /// of pixels that differ by more than one 8-bit level.
     Compare {
@@ -119,6 +129,7 @@ pub fn main<S: Stage>(name: &str) -> ExitCode {
         Some(Command::Compare { reference, test, heatmap, grade }) => {
             run_compare(&reference, &test, heatmap.as_deref(), grade)
         }
+        Some(Command::Info { scene }) => run_info(&scene),
         None => run_render::<S>(name, &cli.render, &cli.stage),
     };
     match result {
@@ -150,6 +161,26 @@ fn run_compare(reference: &Path, test: &Path, heatmap: Option<&Path>, grade: boo
         );
         return Ok(if pass { ExitCode::SUCCESS } else { ExitCode::FAILURE });
     }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn run_info(path: &Path) -> Result<ExitCode, String> {
+    let mut warnings = Vec::new();
+    let scene = scene::load(path, &mut warnings).map_err(|e| e.to_string())?;
+    for w in &warnings {
+        eprintln!("warning: {w}");
+    }
+    let c = &scene.camera;
+    println!("scene        {}", path.display());
+    println!("image        {} × {}", scene.settings.width, scene.settings.height);
+    println!(
+        "camera       eye {:?}, view {:?}, up {:?}, fov {}°",
+        c.eye.to_array(),
+        c.view.to_array(),
+        c.up.to_array(),
+        c.fov_degrees
+    );
+    println!("{}", SceneSummary::of(&scene));
     Ok(ExitCode::SUCCESS)
 }
 
@@ -199,6 +230,9 @@ fn run_render<S: Stage>(name: &str, args: &RenderArgs, flags: &S::Flags) -> Resu
     if !args.quiet {
         for w in &warnings {
             eprintln!("{name}: warning: {w}");
+        }
+        for line in ignored_features(name, &SceneSummary::of(&scene), S::IGNORES) {
+            eprintln!("{line}");
         }
     }
     let opts = RenderOptions {

@@ -9,6 +9,7 @@ pub mod error;
 pub mod generate;
 pub mod obj;
 pub mod smf;
+pub mod summary;
 pub mod toml_format;
 
 use std::path::PathBuf;
