@@ -21,7 +21,7 @@
 //! Roots are taken with the stable pair q = −(B + sign(B)√Δ)/2, t = q/A, C/q, and a
 //! root counts only where 0 ≤ s ≤ h. Caps are discs in the planes s = 0 and s = h.
 
-use common::math::{gamma, Vec2, Vec3};
+use common::math::{Vec2, Vec3, gamma};
 use common::ray::Ray;
 
 use crate::sphere::SurfacePoint;

@@ -25,8 +25,8 @@ pub mod triangle;
 use common::camera::Camera;
 use common::cli::{NoFlags, Stage, StageOutput};
 use common::render::{Pipeline, PixelCenter, RenderOptions, RenderOutput, World};
-use common::scene::summary::Feature;
 use common::scene::Scene;
+use common::scene::summary::Feature;
 
 use crate::brute_force::BruteForce;
 use crate::flat::FlatColor;

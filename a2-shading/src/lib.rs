@@ -1,7 +1,82 @@
-//! # a2-shading
+//! # Assignment 2: shading
 //!
-//! Assignment 2 (shading) will add: the course's Phong model (ambient, diffuse, specular), point, directional and spot lights, smooth mesh normals, and pixel averaging (--downsample).
+//! What this stage adds to a1-casting:
+//! * [`phong`]: the course's Phong model — ambient, diffuse, specular — as DESIGN §5
+//!   defines it, and the [`phong::Phong`] integrator;
+//! * [`light`]: point, directional and spot lights, coloured, with attenuation;
+//! * [`normals`]: smooth shading normals (area-weighted vertex normals) for meshes
+//!   that ask for them;
+//! * [`downsample`]: the course's pixel averaging (`--downsample K`).
 //!
-//! Not built yet: until then this stage is the previous one, a1-casting, unchanged.
+//! Intersection is a1's, unchanged: [`pipeline`] is a1's pipeline with the
+//! integrator swapped.
 
-pub use a1_casting::*;
+pub mod downsample;
+pub mod light;
+pub mod normals;
+pub mod phong;
+
+use a1_casting::brute_force::BruteForce;
+use common::cli::{Stage, StageOutput};
+use common::render::{Pipeline, PixelCenter, RenderOptions, RenderOutput};
+use common::scene::Scene;
+use common::scene::summary::Feature;
+
+use crate::phong::Phong;
+
+/// The assignment-2 pipeline: a1's brute-force intersection and centre rays, with
+/// Phong shading. Meshes that ask for smooth normals must have them: render through
+/// [`render`], or prepare the scene with [`normals::with_smooth_normals`].
+///
+/// # Errors
+/// When the scene's camera is impossible at its resolution.
+pub fn pipeline(scene: &Scene) -> Result<Pipeline<'_, BruteForce<'_>, PixelCenter, Phong>, String> {
+    Ok(a1_casting::pipeline(scene)?.with_integrator(Phong))
+}
+
+/// Renders `scene` with this stage, at `downsample`× the resolution in each
+/// direction averaged back down (1: no averaging).
+///
+/// # Errors
+/// As [`pipeline`], or if the render threads cannot start.
+pub fn render(scene: &Scene, downsample: u32, opts: &RenderOptions) -> Result<RenderOutput, String> {
+    let mut scene = normals::with_smooth_normals(scene);
+    if downsample <= 1 {
+        return pipeline(&scene)?.render(opts);
+    }
+    let s = scene.to_mut();
+    s.settings.width *= downsample;
+    s.settings.height *= downsample;
+    let mut out = pipeline(&scene)?.render(opts)?;
+    out.image = downsample::downsample(&out.image, downsample);
+    Ok(out)
+}
+
+/// The flags this stage adds.
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct ShadingFlags {
+    /// Render K×K rays per pixel on a K-times finer grid and average each K×K block
+    /// (the course's pixel averaging). AOVs stay at the finer resolution.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=16))]
+    pub downsample: u32,
+}
+
+/// This stage on the shared command line.
+pub struct A2Shading;
+
+impl Stage for A2Shading {
+    type Flags = ShadingFlags;
+    const IGNORES: &'static [Feature] = &[Feature::Reflection, Feature::Refraction, Feature::Textures];
+
+    fn notes(scene: &Scene, _flags: &ShadingFlags) -> Vec<String> {
+        if scene.lights.is_empty() {
+            vec!["the scene has no lights: rendering ambient light only".into()]
+        } else {
+            Vec::new()
+        }
+    }
+
+    fn render(scene: &Scene, flags: &ShadingFlags, opts: &RenderOptions) -> Result<StageOutput, String> {
+        Ok(StageOutput { output: render(scene, flags.downsample, opts)?, seconds_build: 0.0 })
+    }
+}

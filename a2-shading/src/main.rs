@@ -1,4 +1,4 @@
-//! `a2-shading`: render a scene with this stage of the ray tracer.
+//! `a2-shading`: render a scene with assignment 2's Phong shading.
 fn main() -> std::process::ExitCode {
-    common::cli::main::<a2_shading::A1Casting>(env!("CARGO_PKG_NAME"))
+    common::cli::main::<a2_shading::A2Shading>(env!("CARGO_PKG_NAME"))
 }

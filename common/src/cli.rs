@@ -13,7 +13,7 @@ use crate::aov::AovSet;
 use crate::compare::{self, Tolerance};
 use crate::image::{read_image, write_atomic};
 use crate::render::{RenderOptions, RenderOutput};
-use crate::scene::summary::{ignored_features, Feature, SceneSummary};
+use crate::scene::summary::{Feature, SceneSummary, ignored_features};
 use crate::scene::{self, Scene, SceneError};
 use crate::stats::RayStats;
 
@@ -24,6 +24,12 @@ pub trait Stage {
 
     /// Scene features this stage renders without (reported once per render).
     const IGNORES: &'static [Feature];
+
+    /// Other remarks about how this stage renders `scene` (e.g. "no lights: ambient
+    /// only"), printed once before the render.
+    fn notes(_scene: &Scene, _flags: &Self::Flags) -> Vec<String> {
+        Vec::new()
+    }
 
     /// Renders `scene` with this stage. The returned build time is what the stage
     /// spent preparing (e.g. building a BVH) before the first ray.
@@ -233,6 +239,9 @@ fn run_render<S: Stage>(name: &str, args: &RenderArgs, flags: &S::Flags) -> Resu
         }
         for line in ignored_features(name, &SceneSummary::of(&scene), S::IGNORES) {
             eprintln!("{line}");
+        }
+        for note in S::notes(&scene, flags) {
+            eprintln!("{name}: {note}");
         }
     }
     let opts = RenderOptions {

@@ -115,6 +115,28 @@ pub struct RenderOutput {
     pub threads: usize,
 }
 
+impl<'s, A, S, I> Pipeline<'s, A, S, I> {
+    /// The same pipeline with another integrator (how a stage swaps in its shading).
+    pub fn with_integrator<J>(self, integrator: J) -> Pipeline<'s, A, S, J> {
+        Pipeline { world: self.world, camera: self.camera, sampler: self.sampler, integrator }
+    }
+
+    /// The same pipeline with another pixel sampler.
+    pub fn with_sampler<T>(self, sampler: T) -> Pipeline<'s, A, T, I> {
+        Pipeline { world: self.world, camera: self.camera, sampler, integrator: self.integrator }
+    }
+
+    /// The same pipeline with another aggregate over the same scene.
+    pub fn with_aggregate<B>(self, aggregate: B) -> Pipeline<'s, B, S, I> {
+        Pipeline {
+            world: World { scene: self.world.scene, aggregate },
+            camera: self.camera,
+            sampler: self.sampler,
+            integrator: self.integrator,
+        }
+    }
+}
+
 impl<A: Aggregate, S: PixelSampler, I: Integrator<A>> Pipeline<'_, A, S, I> {
     /// The colour of the camera ray through image-plane point (x, y).
     #[inline]

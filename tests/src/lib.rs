@@ -7,6 +7,8 @@
 //! not, [`check_against_reference`] writes the new image and a FLIP heat map beside
 //! the snapshot and prints FLIP, the largest difference and the differing pixels.
 
+pub mod scenes;
+
 use std::path::{Path, PathBuf};
 
 use common::compare::{self, Tolerance};

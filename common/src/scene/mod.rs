@@ -7,7 +7,9 @@
 
 pub mod error;
 pub mod generate;
+pub mod nff;
 pub mod obj;
+pub mod polygon;
 pub mod smf;
 pub mod summary;
 pub mod toml_format;
@@ -132,6 +134,23 @@ pub enum Light {
         direction: Vec3,
         /// Colour × intensity.
         color: Rgb,
+    },
+    /// A point light that shines into a cone around `direction`, fading towards its
+    /// edge: E = color · cos(φ)^falloff / attenuation inside the cone (φ the angle off
+    /// the axis, φ ≤ `cone_angle`), 0 outside.
+    Spot {
+        /// Where the light is.
+        position: Vec3,
+        /// Axis of the cone (unit length), pointing away from the light.
+        direction: Vec3,
+        /// Half-angle of the cone, in radians, in (0, π/2].
+        cone_angle: f32,
+        /// Falloff exponent (0: a hard-edged, even cone).
+        falloff: f32,
+        /// Colour × intensity.
+        color: Rgb,
+        /// (c0, c1, c2).
+        attenuation: Vec3,
     },
 }
 
@@ -303,8 +322,9 @@ pub fn load(path: &std::path::Path, warnings: &mut Vec<String>) -> Result<Scene,
     let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
     let mut scene = match ext.as_deref() {
         Some("toml") => toml_format::load(path, warnings)?,
+        Some("nff") => nff::load(path, warnings)?,
         _ => {
-            return Err(SceneError::in_file(path, "unknown scene format: expected a .toml scene file"));
+            return Err(SceneError::in_file(path, "unknown scene format: expected a .toml or .nff scene file"));
         }
     };
     scene.source = Some(path.to_path_buf());

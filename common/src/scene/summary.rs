@@ -5,7 +5,6 @@
 
 use std::fmt;
 
-
 use super::{Material, Scene, Shape};
 use crate::math::Vec3;
 
@@ -28,6 +27,8 @@ pub struct SceneSummary {
     pub point_lights: usize,
     /// Directional lights.
     pub directional_lights: usize,
+    /// Spot lights.
+    pub spot_lights: usize,
     /// Materials used by some object, by kind (a material can be of several kinds).
     pub materials: MaterialKinds,
     /// World-space bounds of all objects: (min, max); inverted (min > max) when empty.
@@ -115,6 +116,7 @@ impl SceneSummary {
             match l {
                 super::Light::Point { .. } => s.point_lights += 1,
                 super::Light::Directional { .. } => s.directional_lights += 1,
+                super::Light::Spot { .. } => s.spot_lights += 1,
             }
         }
         s
@@ -123,7 +125,7 @@ impl SceneSummary {
     /// All lights.
     #[must_use]
     pub fn lights(&self) -> usize {
-        self.point_lights + self.directional_lights
+        self.point_lights + self.directional_lights + self.spot_lights
     }
 
     /// All objects.
@@ -142,9 +144,20 @@ impl fmt::Display for SceneSummary {
         writeln!(f, "  meshes     {}", self.meshes)?;
         writeln!(f, "  transformed {}", self.transformed)?;
         writeln!(f, "triangles    {} (in meshes and single)", self.total_triangles)?;
-        writeln!(f, "lights       {} ({} point, {} directional)", self.lights(), self.point_lights, self.directional_lights)?;
+        writeln!(
+            f,
+            "lights       {} ({} point, {} directional, {} spot)",
+            self.lights(),
+            self.point_lights,
+            self.directional_lights,
+            self.spot_lights
+        )?;
         let m = self.materials;
-        writeln!(f, "materials    {} opaque, {} mirror, {} glass, {} textured (in use)", m.opaque, m.mirror, m.glass, m.textured)?;
+        writeln!(
+            f,
+            "materials    {} opaque, {} mirror, {} glass, {} textured (in use)",
+            m.opaque, m.mirror, m.glass, m.textured
+        )?;
         let (lo, hi) = self.bounds;
         write!(f, "bounds       [{:.4}, {:.4}, {:.4}] – [{:.4}, {:.4}, {:.4}]", lo.x, lo.y, lo.z, hi.x, hi.y, hi.z)
     }

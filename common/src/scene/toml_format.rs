@@ -20,6 +20,8 @@
 //!
 //! [[lights]]
 //! point = { position = [5, 5, 5], color = [1, 1, 1], intensity = 1.0 }
+//! # also: directional = { direction, color, intensity }
+//! #       spot = { position, direction, angle (half-angle, degrees), falloff, color, intensity, attenuation }
 //!
 //! [[objects]]
 //! sphere = { center = [0, 0, 1], radius = 0.4 }
@@ -169,8 +171,27 @@ struct RawMaterial {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 enum RawLight {
-    Point { position: V3, color: Option<RgbSpec>, intensity: Option<Real>, attenuation: Option<V3> },
-    Directional { direction: V3, color: Option<RgbSpec>, intensity: Option<Real> },
+    Point {
+        position: V3,
+        color: Option<RgbSpec>,
+        intensity: Option<Real>,
+        attenuation: Option<V3>,
+    },
+    Directional {
+        direction: V3,
+        color: Option<RgbSpec>,
+        intensity: Option<Real>,
+    },
+    Spot {
+        position: V3,
+        direction: V3,
+        /// Half-angle of the cone, degrees.
+        angle: Real,
+        falloff: Option<Real>,
+        color: Option<RgbSpec>,
+        intensity: Option<Real>,
+        attenuation: Option<V3>,
+    },
 }
 
 #[derive(Deserialize)]
@@ -509,7 +530,9 @@ impl<F: Fn(Range<usize>, String) -> SceneError> Builder<'_, F> {
             let what = if count == 0 { "has no shape" } else { "has more than one shape" };
             return Err(at(
                 raw.span(),
-                format!("object {what}: give exactly one of `sphere`, `triangle`, `mesh`, `icosphere`, `torus`, `cone`, `cylinder`"),
+                format!(
+                    "object {what}: give exactly one of `sphere`, `triangle`, `mesh`, `icosphere`, `torus`, `cone`, `cylinder`"
+                ),
             ));
         }
         let shape = if let Some(s) = &o.sphere {
@@ -674,13 +697,38 @@ fn material(name: &str, m: &RawMaterial) -> Material {
 
 fn light(raw: &RawLight) -> Result<Light, String> {
     let power = |c: &Option<RgbSpec>, i: &Option<Real>| c.map_or(Rgb::ONE, |c| c.0) * i.map_or(1.0, |i| i.0);
+    let attenuation = |a: &Option<V3>| {
+        let a = a.map_or(Vec3::X, |a| a.0);
+        if a.min_element() < 0.0 || a == Vec3::ZERO {
+            return Err("light attenuation (c0, c1, c2) must be non-negative and not all zero");
+        }
+        Ok(a)
+    };
     Ok(match raw {
-        RawLight::Point { position, color, intensity, attenuation } => {
-            let attenuation = attenuation.map_or(Vec3::X, |a| a.0);
-            if attenuation.min_element() < 0.0 || attenuation == Vec3::ZERO {
-                return Err("light attenuation (c0, c1, c2) must be non-negative and not all zero".into());
+        RawLight::Point { position, color, intensity, attenuation: a } => {
+            Light::Point { position: position.0, color: power(color, intensity), attenuation: attenuation(a)? }
+        }
+        RawLight::Spot { position, direction, angle, falloff, color, intensity, attenuation: a } => {
+            if !(angle.0 > 0.0 && angle.0 <= 90.0) {
+                return Err(format!("spot light angle {}° is outside (0°, 90°]", angle.0));
             }
-            Light::Point { position: position.0, color: power(color, intensity), attenuation }
+            let falloff = falloff.map_or(0.0, |f| f.0);
+            if falloff < 0.0 {
+                return Err(format!("spot light falloff {falloff} must be ≥ 0"));
+            }
+            Light::Spot {
+                position: position.0,
+                direction: direction
+                    .0
+                    .as_dvec3()
+                    .try_normalize()
+                    .ok_or("spot light direction has zero length")?
+                    .as_vec3(),
+                cone_angle: angle.0.to_radians(),
+                falloff,
+                color: power(color, intensity),
+                attenuation: attenuation(a)?,
+            }
         }
         RawLight::Directional { direction, color, intensity } => Light::Directional {
             direction: direction.0.as_dvec3().try_normalize().ok_or("light direction has zero length")?.as_vec3(),
