@@ -159,10 +159,12 @@ pub fn diagnose(base: &Path, image: &Image) -> Option<String> {
 #[macro_export]
 macro_rules! assert_image_snapshot {
     ($name:expr, $image:expr) => {{
-        let bytes = $crate::check_against_reference(file!(), $name, &$image);
+        let name: &str = $name;
+        let bytes = $crate::check_against_reference(file!(), name, &$image);
         let mut settings = insta::Settings::clone_current();
         settings.set_comparator(Box::new($crate::ImageComparator));
         settings.set_prepend_module_to_snapshot(true);
-        settings.bind(|| insta::assert_binary_snapshot!(concat!($name, ".png"), bytes));
+        let name_and_extension = format!("{name}.png");
+        settings.bind(|| insta::assert_binary_snapshot!(name_and_extension.as_str(), bytes));
     }};
 }

@@ -7,6 +7,7 @@
 
 pub mod error;
 pub mod generate;
+pub mod model_scene;
 pub mod nff;
 pub mod obj;
 pub mod polygon;
@@ -323,8 +324,12 @@ pub fn load(path: &std::path::Path, warnings: &mut Vec<String>) -> Result<Scene,
     let mut scene = match ext.as_deref() {
         Some("toml") => toml_format::load(path, warnings)?,
         Some("nff") => nff::load(path, warnings)?,
+        Some("obj" | "smf") => model_scene::load(path, warnings)?,
         _ => {
-            return Err(SceneError::in_file(path, "unknown scene format: expected a .toml or .nff scene file"));
+            return Err(SceneError::in_file(
+                path,
+                "unknown scene format: expected a .toml or .nff scene, or an .obj or .smf model",
+            ));
         }
     };
     scene.source = Some(path.to_path_buf());
