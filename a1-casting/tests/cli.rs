@@ -276,3 +276,16 @@ fn info_and_ignored_features() {
     let quiet = run(&["-o", dir.join("o.png").to_str().unwrap(), "--size", "16x12", "--quiet"]);
     assert!(stderr(&quiet).is_empty(), "--quiet prints nothing: {}", stderr(&quiet));
 }
+
+/// A feature whose absence would make the geometry wrong is an error, not a silent
+/// wrong image: an SMF transform command (which no stage applies).
+#[test]
+fn geometry_features_that_cannot_be_honoured_are_errors() {
+    let dir = scratch("smf-transform");
+    std::fs::write(dir.join("m.smf"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nrot x 90\nf 1 2 3\n").unwrap();
+    let scene = dir.join("scene.toml");
+    std::fs::write(&scene, with_objects("[[objects]]\nmesh = { file = \"m.smf\" }\n")).unwrap();
+    let o = run(&[scene.to_str().unwrap(), "-o", dir.join("o.png").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("m.smf:4") && stderr(&o).contains("rot"), "{}", stderr(&o));
+}
