@@ -5,7 +5,8 @@
 //! over three plug points (see [`render`]):
 //!
 //! * an [`render::Aggregate`] — how the scene is intersected (a1: brute force, a3: BVH);
-//! * a [`render::PixelSampler`] — where in a pixel rays go (one centre ray until a4);
+//! * a [`render::ImageSampler`] — where in each pixel rays go (one centre ray until a4;
+//!   a per-pixel [`render::PixelSampler`] is one for free);
 //! * an [`render::Integrator`] — what a ray returns (a1: flat colour, a2: Phong, a5: Whitted).
 //!
 //! Conventions used everywhere: right-handed world, linear RGB `f32` colour,

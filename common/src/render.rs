@@ -2,8 +2,8 @@
 //!
 //! A stage builds a [`Pipeline`] from
 //! * an [`Aggregate`]: how rays find their closest hit (a1 brute force, a3 a BVH);
-//! * a [`PixelSampler`]: which image-plane points a pixel's colour is made of
-//!   ([`PixelCenter`] until a4 supersamples);
+//! * an [`ImageSampler`]: which image-plane points a pixel's colour is made of
+//!   ([`PixelCenter`], a [`PixelSampler`], until a4 supersamples);
 //! * an [`Integrator`]: what colour a ray returns given its hit (a1 flat colour,
 //!   a2 Phong, a5 Whitted recursion).
 //!
@@ -60,11 +60,53 @@ pub trait Integrator<A: Aggregate>: Sync {
     fn shade(&self, ray: &Ray, hit: Option<&Hit>, depth: u32, world: &World<'_, A>, stats: &mut RayStats) -> Rgb;
 }
 
+/// How the image plane is sampled, for the whole image at once: most samplers work
+/// pixel by pixel (implement [`PixelSampler`] and this comes for free); a sampler
+/// that shares samples between neighbouring pixels (a4's adaptive supersampling,
+/// whose pixel corners are shared) implements this directly.
+pub trait ImageSampler: Sync {
+    /// Fills a `width` × `height` image from `trace(x, y, stats)` calls at
+    /// image-plane points in pixel units, in parallel, deterministically (the image
+    /// must not depend on the thread count), ticking `progress` once per row done.
+    /// Returns the image and the summed statistics.
+    fn render_image<T>(&self, width: u32, height: u32, trace: &T, progress: &ProgressBar) -> (Image, RayStats)
+    where
+        T: Fn(f32, f32, &mut RayStats) -> Rgb + Sync;
+}
+
 /// Where a pixel's rays go.
 pub trait PixelSampler: Sync {
     /// The colour of pixel (`j`, `k`), made from `trace(x, y)` calls at image-plane
     /// points in pixel units (integers are pixel centres, see [`Camera::ray`]).
     fn sample_pixel<F: FnMut(f32, f32) -> Rgb>(&self, j: u32, k: u32, trace: F) -> Rgb;
+}
+
+/// Pixel-by-pixel samplers render rows in parallel; each pixel depends on its own
+/// inputs only, so the image is the same for any thread count.
+impl<P: PixelSampler> ImageSampler for P {
+    fn render_image<T>(&self, width: u32, height: u32, trace: &T, progress: &ProgressBar) -> (Image, RayStats)
+    where
+        T: Fn(f32, f32, &mut RayStats) -> Rgb + Sync,
+    {
+        let mut image = Image::new(width, height);
+        let stats = image
+            .pixels_mut()
+            .par_chunks_mut(width as usize)
+            .enumerate()
+            .progress_with(progress.clone())
+            .map(|(k, row)| {
+                let mut stats = RayStats::default();
+                for (j, px) in row.iter_mut().enumerate() {
+                    *px = self.sample_pixel(j as u32, k as u32, |x, y| trace(x, y, &mut stats));
+                }
+                stats
+            })
+            .reduce(RayStats::default, |mut a, b| {
+                a += b;
+                a
+            });
+        (image, stats)
+    }
 }
 
 /// One ray through the centre of each pixel: the course's sampler until a4.
@@ -137,7 +179,7 @@ impl<'s, A, S, I> Pipeline<'s, A, S, I> {
     }
 }
 
-impl<A: Aggregate, S: PixelSampler, I: Integrator<A>> Pipeline<'_, A, S, I> {
+impl<A: Aggregate, S: ImageSampler, I: Integrator<A>> Pipeline<'_, A, S, I> {
     /// The colour of the camera ray through image-plane point (x, y).
     #[inline]
     pub fn trace_primary(&self, x: f32, y: f32, stats: &mut RayStats) -> Rgb {
@@ -148,12 +190,6 @@ impl<A: Aggregate, S: PixelSampler, I: Integrator<A>> Pipeline<'_, A, S, I> {
         let c = self.integrator.shade(&ray, hit.as_ref(), 0, &self.world, stats);
         stats.non_finite_samples += u64::from(!c.is_finite());
         c
-    }
-
-    /// The colour of pixel (j, k).
-    #[inline]
-    pub fn pixel(&self, j: u32, k: u32, stats: &mut RayStats) -> Rgb {
-        self.sampler.sample_pixel(j, k, |x, y| self.trace_primary(x, y, stats))
     }
 
     /// Renders the image (and the requested AOVs) in parallel.
@@ -168,30 +204,13 @@ impl<A: Aggregate, S: PixelSampler, I: Integrator<A>> Pipeline<'_, A, S, I> {
             .map_err(|e| format!("cannot start {threads} render threads: {e}"))?;
         let (w, h) = (self.camera.width(), self.camera.height());
         let start = Instant::now();
-        let mut image = Image::new(w, h);
         let bar = if opts.progress { ProgressBar::new(u64::from(h)) } else { ProgressBar::hidden() };
         bar.set_style(
             ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} rows, eta {eta}")
                 .unwrap_or_else(|_| ProgressStyle::default_bar()),
         );
-        let stats = pool.install(|| {
-            image
-                .pixels_mut()
-                .par_chunks_mut(w as usize)
-                .enumerate()
-                .progress_with(bar.clone())
-                .map(|(k, row)| {
-                    let mut stats = RayStats::default();
-                    for (j, px) in row.iter_mut().enumerate() {
-                        *px = self.pixel(j as u32, k as u32, &mut stats);
-                    }
-                    stats
-                })
-                .reduce(RayStats::default, |mut a, b| {
-                    a += b;
-                    a
-                })
-        });
+        let trace = |x: f32, y: f32, stats: &mut RayStats| self.trace_primary(x, y, stats);
+        let (image, stats) = pool.install(|| self.sampler.render_image(w, h, &trace, &bar));
         let aovs = if opts.aovs.is_empty() {
             AovBuffers::default()
         } else {
