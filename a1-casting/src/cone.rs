@@ -60,10 +60,26 @@ impl Cone {
     }
 
     /// The nearest hit with 0 < t < `t_max`: its t and the part hit.
+    ///
+    /// The quadratic's coefficients cancel like the slides' sphere quadratic when
+    /// the origin is far away (C ≈ |w|² − r², huge and nearly equal terms): at 20
+    /// sizes away it already invents hits beside the cone and loses hits next to a
+    /// rim. So a distant origin is first moved along the ray to the point closest to
+    /// the cone's centre (Wald, "Improving Numerical Precision in Intersection
+    /// Programs", Ray Tracing Gems II ch. 34), the quadratic is solved from there,
+    /// and t is shifted back. Origins within two bounding radii stay where they are:
+    /// there is nothing to gain, and a spawned ray must be judged from its own origin.
     #[must_use]
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<(f32, ConePart)> {
         let (a, h, k) = self.frame();
-        let w = ray.origin - self.base;
+        let to_middle = (self.base + 0.5 * h * a) - ray.origin;
+        let reach = (0.5 * h).hypot(self.base_radius.max(self.apex_radius));
+        let shift = if to_middle.length_squared() > 4.0 * reach * reach {
+            to_middle.dot(ray.dir) / ray.dir.dot(ray.dir)
+        } else {
+            0.0
+        };
+        let w = ray.at(shift) - self.base;
         let (wa, da) = (w.dot(a), ray.dir.dot(a));
         let (wp, dp) = (w - wa * a, ray.dir - da * a);
         let r_at_origin = self.base_radius + k * wa;
@@ -72,6 +88,7 @@ impl Cone {
         let qc = wp.dot(wp) - r_at_origin * r_at_origin;
         let mut best: Option<(f32, ConePart)> = None;
         let mut consider = |t: f32, part: ConePart| {
+            let t = shift + t;
             if t > 0.0 && t < best.map_or(t_max, |b| b.0) {
                 best = Some((t, part));
             }
@@ -108,26 +125,38 @@ impl Cone {
 
     /// The surface point at parameter `t` on `part`, with its outward normal and
     /// uv = (angle around the axis / 2π, s / h).
+    ///
+    /// `o + t·d` is not used as it is: t carries the rounding error of the quadratic,
+    /// which grows with the distance of the ray origin (a camera 20 sizes away puts
+    /// the point ~10⁻⁵ sizes off the surface), and no bound on `o + t·d` alone covers
+    /// that. The point is reprojected instead, like a1's sphere: onto the side at the
+    /// same height s and angle, radius r(s), or into the cap's plane. Its error bound
+    /// is then only that of the short sum `base + s·a + r·radial`.
     #[must_use]
     pub fn surface(&self, ray: &Ray, t: f32, part: ConePart) -> SurfacePoint {
         let (a, h, k) = self.frame();
-        let point = ray.at(t);
-        let v = point - self.base;
-        let s = v.dot(a);
-        let radial = (v - s * a).try_normalize().unwrap_or_else(|| a.any_orthonormal_vector());
-        let normal = match part {
-            ConePart::Side => (radial - k * a).normalize(),
-            ConePart::BaseCap => -a,
-            ConePart::ApexCap => a,
+        let v0 = ray.at(t) - self.base;
+        let s0 = v0.dot(a);
+        let across = v0 - s0 * a;
+        let radial = across.try_normalize().unwrap_or_else(|| a.any_orthonormal_vector());
+        let (v, s, normal) = match part {
+            ConePart::Side => {
+                let s = s0.clamp(0.0, h);
+                (s * a + (self.base_radius + k * s) * radial, s, (radial - k * a).normalize())
+            }
+            ConePart::BaseCap => (across, 0.0, -a),
+            ConePart::ApexCap => (across + h * a, h, a),
         };
+        let point = self.base + v;
         // Angle of the radial direction in a fixed frame around the axis.
         let (e1, e2) = a.any_orthonormal_pair();
         let mut phi = radial.dot(e2).atan2(radial.dot(e1));
         if phi < 0.0 {
             phi += std::f32::consts::TAU;
         }
-        // p = o + t·d: its error grows with |o| and |t·d| (a conservative bound).
-        let error = gamma(7) * (ray.origin.abs() + (t * ray.dir).abs() + point.abs());
+        // Rounding of a (γ₃), of r(s) and the radial length, of the products and of
+        // the three-term sum: within γ₇ of the magnitudes summed.
+        let error = gamma(7) * (self.base.abs() + (s * a).abs() + (v - s * a).abs());
         SurfacePoint { point, error, normal, uv: Vec2::new(phi / std::f32::consts::TAU, (s / h).clamp(0.0, 1.0)) }
     }
 }

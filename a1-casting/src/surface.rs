@@ -83,7 +83,11 @@ pub fn resolve(object: &Object, candidate: PrimitiveHit, ray: &Ray) -> Hit {
 
 fn triangle_surface(p: [Vec3; 3], b: Vec3) -> SurfacePoint {
     let (point, error) = triangle::hit_point(p, b);
-    let normal = (p[1] - p[0]).cross(p[2] - p[0]).normalize();
+    // In f64: finite for every triangle the intersection test accepts (it rejects
+    // exactly zero-area ones), also for slivers and tiny triangles whose f32 cross
+    // product would cancel or underflow to zero.
+    let [p0, p1, p2] = p.map(Vec3::as_dvec3);
+    let normal = (p1 - p0).cross(p2 - p0).normalize().as_vec3();
     SurfacePoint { point, error, normal, uv: Vec2::new(b.y, b.z) }
 }
 

@@ -33,7 +33,7 @@
 //! rounded products for it, in opposite order: one accepts, or the value is exactly
 //! 0 and both do. No ray slips through. Exact zeros are recomputed in `f64`.
 
-use common::math::{Vec3, gamma, max_abs_axis};
+use common::math::{DVec3, Vec3, gamma, max_abs_axis};
 use common::ray::Ray;
 
 /// What the watertight test needs of a ray, computed once per ray (and per object
@@ -47,6 +47,8 @@ pub struct TriangleRay {
     mx: Vec3,
     my: Vec3,
     mz: Vec3,
+    /// |d_kz|, to undo the z scaling in the error bound of t.
+    dz_abs: f32,
 }
 
 impl TriangleRay {
@@ -64,7 +66,7 @@ impl TriangleRay {
         let dz = ray.dir[kz];
         let (sx, sy, sz) = (ray.dir[kx] / dz, ray.dir[ky] / dz, 1.0 / dz);
         let e = |k: usize| Vec3::AXES[k];
-        Self { origin: ray.origin, mx: e(kx) - sx * e(kz), my: e(ky) - sy * e(kz), mz: sz * e(kz) }
+        Self { origin: ray.origin, mx: e(kx) - sx * e(kz), my: e(ky) - sy * e(kz), mz: sz * e(kz), dz_abs: dz.abs() }
     }
 }
 
@@ -102,36 +104,102 @@ pub fn intersect(p: [Vec3; 3], ray: &TriangleRay, t_max: f32) -> Option<Triangle
     if (u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0) {
         return None;
     }
+    // Scaled t, compared without dividing. A NaN (from a NaN or infinite ray, or a
+    // NaN t_max) makes every comparison false, so each test from here on either
+    // checks for it or is written as "go on only if", which a NaN fails.
     let det = u + v + w;
-    if det == 0.0 {
-        return None;
+    if det == 0.0 || det.is_nan() {
+        return None; // the ray lies in the triangle's plane, or a NaN ray
     }
-    // Scaled t, compared without dividing: 0 < t_scaled/det < t_max.
     let (az, bz, cz) = (a.dot(ray.mz), b.dot(ray.mz), c.dot(ray.mz));
     let t_scaled = u * az + v * bz + w * cz;
-    if det < 0.0 && (t_scaled >= 0.0 || t_scaled < t_max * det) {
-        return None;
-    }
-    if det > 0.0 && (t_scaled <= 0.0 || t_scaled > t_max * det) {
+    let within_t_max = if det > 0.0 { t_scaled <= t_max * det } else { t_scaled >= t_max * det };
+    if !within_t_max {
         return None;
     }
     let inv_det = 1.0 / det;
     let t = t_scaled * inv_det;
-    // Reject t that is not conservatively positive (pbrt-v4's bound on t's rounding
-    // error): a ray starting on the triangle must not hit it again at t ≈ 0.
+    // Where t > 0 is not certain, f32 does not decide: pbrt-v4's bound δt on t's
+    // rounding error says when it is. Within ±δt of 0 the hit is decided again in
+    // f64. That is where a ray starts on the triangle, which must not hit it again at
+    // t ≈ 0, but also where f32 barycentrics are too coarse for t's sign: a 1 × 10⁻⁶
+    // needle seen from 10⁻⁵ away has δt ≈ 10⁴ for a hit at t = 1.
+    //
+    // The sheared x = x₀ − Sx·z₀ is off by at most γ₅(|x₀| + |z₀|) with z₀ the
+    // *unscaled* z (|Sx| ≤ 1). pbrt-v4 uses the scaled z (z₀/d_z) there, which equals
+    // z₀ only for unit-length directions: for a short segment (a shadow ray of length
+    // 1e-3) its bound is 1000× too large, for a long one 1000× too small. So
+    // z₀ = z·|d_z| here.
     let max_z = Vec3::new(az, bz, cz).abs().max_element();
+    let max_z_unscaled = max_z * ray.dz_abs;
     let max_x = Vec3::new(ax, bx, cx).abs().max_element();
     let max_y = Vec3::new(ay, by, cy).abs().max_element();
     let max_e = Vec3::new(u, v, w).abs().max_element();
     let delta_z = gamma(3) * max_z;
-    let delta_x = gamma(5) * (max_x + max_z);
-    let delta_y = gamma(5) * (max_y + max_z);
+    let delta_x = gamma(5) * (max_x + max_z_unscaled);
+    let delta_y = gamma(5) * (max_y + max_z_unscaled);
     let delta_e = 2.0 * (gamma(2) * max_x * max_y + delta_y * max_x + delta_x * max_y);
     let delta_t = 3.0 * (gamma(3) * max_e * max_z + delta_e * max_z + delta_z * max_e) * inv_det.abs();
-    if t <= delta_t {
+    let hit = if t > delta_t {
+        TriangleHit { t, b: Vec3::new(u, v, w) * inv_det }
+    } else if t >= -delta_t {
+        certify_in_f64(p, ray, t_max)? // rare, so cheap
+    } else {
+        return None; // certainly behind the origin
+    };
+    // A zero-area triangle can pass the 2-D test: its vertices are rounded into the
+    // ray's frame one by one and need not stay collinear there. Only a candidate
+    // hit gets this far, so the exact check costs nothing per test.
+    if has_zero_area(p) {
         return None;
     }
-    Some(TriangleHit { t, b: Vec3::new(u, v, w) * inv_det })
+    Some(hit)
+}
+
+/// The candidate hit of [`intersect`] recomputed in `f64` (same frame, same
+/// formulas, f64's unit roundoff in the bound δt), for when the `f32` bound cannot
+/// show that t > 0. Accepted only if t > δt in f64 and 0 < t ≤ `t_max` in f32.
+#[cold]
+#[inline(never)]
+fn certify_in_f64(p: [Vec3; 3], ray: &TriangleRay, t_max: f32) -> Option<TriangleHit> {
+    let gamma64 = |n: f64| {
+        let nu = n * f64::EPSILON * 0.5;
+        nu / (1.0 - nu)
+    };
+    let origin = ray.origin.as_dvec3();
+    let (mx, my, mz) = (ray.mx.as_dvec3(), ray.my.as_dvec3(), ray.mz.as_dvec3());
+    let q = p.map(|v| v.as_dvec3() - origin);
+    let (x, y, z) = (q.map(|v| v.dot(mx)), q.map(|v| v.dot(my)), q.map(|v| v.dot(mz)));
+    let e = DVec3::new(x[2] * y[1] - y[2] * x[1], x[0] * y[2] - y[0] * x[2], x[1] * y[0] - y[1] * x[0]);
+    let det = e.x + e.y + e.z;
+    if det == 0.0 {
+        return None;
+    }
+    let t = e.dot(DVec3::from_array(z)) / det;
+    let max_abs = |a: [f64; 3]| a[0].abs().max(a[1].abs()).max(a[2].abs());
+    let (max_x, max_y, max_z, max_e) = (max_abs(x), max_abs(y), max_abs(z), max_abs(e.to_array()));
+    let max_z_unscaled = max_z * f64::from(ray.dz_abs);
+    let delta_z = gamma64(3.0) * max_z;
+    let delta_x = gamma64(5.0) * (max_x + max_z_unscaled);
+    let delta_y = gamma64(5.0) * (max_y + max_z_unscaled);
+    let delta_e = 2.0 * (gamma64(2.0) * max_x * max_y + delta_y * max_x + delta_x * max_y);
+    let delta_t = 3.0 * (gamma64(3.0) * max_e * max_z + delta_e * max_z + delta_z * max_e) / det.abs();
+    let t32 = t as f32;
+    (t > delta_t && t32 > 0.0 && t32 <= t_max).then(|| TriangleHit { t: t32, b: (e / det).as_vec3() })
+}
+
+/// Whether the triangle has exactly zero area (collinear or repeated vertices).
+///
+/// The edge vectors are formed in `f64`, where differences of `f32` coordinates are
+/// exact (unless their magnitudes are 2²⁹ apart), and a cross-product component that
+/// is exactly 0 is a difference of two equal products, which round equally: so
+/// every zero-area triangle is caught. A non-zero one is reported only if its area
+/// is below `f64` rounding, where no normal could be computed anyway.
+#[inline(never)]
+#[must_use]
+pub fn has_zero_area(p: [Vec3; 3]) -> bool {
+    let [a, b, c] = p.map(Vec3::as_dvec3);
+    (b - a).cross(c - a) == DVec3::ZERO
 }
 
 /// The hit point from barycentrics, `b0·p0 + b1·p1 + b2·p2`, with its error bound

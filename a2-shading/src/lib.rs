@@ -16,6 +16,8 @@ pub mod light;
 pub mod normals;
 pub mod phong;
 
+use std::borrow::Cow;
+
 use a1_casting::brute_force::BruteForce;
 use common::cli::{Stage, StageOutput};
 use common::render::{Pipeline, PixelCenter, RenderOptions, RenderOutput};
@@ -40,16 +42,31 @@ pub fn pipeline(scene: &Scene) -> Result<Pipeline<'_, BruteForce<'_>, PixelCente
 /// # Errors
 /// As [`pipeline`], or if the render threads cannot start.
 pub fn render(scene: &Scene, downsample: u32, opts: &RenderOptions) -> Result<RenderOutput, String> {
-    let mut scene = normals::with_smooth_normals(scene);
-    if downsample <= 1 {
-        return pipeline(&scene)?.render(opts);
-    }
-    let s = scene.to_mut();
-    s.settings.width *= downsample;
-    s.settings.height *= downsample;
+    let scene = prepare(scene, downsample);
     let mut out = pipeline(&scene)?.render(opts)?;
-    out.image = downsample::downsample(&out.image, downsample);
+    finish(&mut out, downsample);
     Ok(out)
+}
+
+/// What this stage needs of a scene before rendering, for this and later stages:
+/// smooth normals where meshes ask for them, and the resolution multiplied by
+/// `downsample` (borrowed unchanged when there is nothing to do).
+#[must_use]
+pub fn prepare(scene: &Scene, downsample: u32) -> Cow<'_, Scene> {
+    let mut scene = normals::with_smooth_normals(scene);
+    if downsample > 1 {
+        let s = scene.to_mut();
+        s.settings.width *= downsample;
+        s.settings.height *= downsample;
+    }
+    scene
+}
+
+/// Averages a render of a [`prepare`]d scene back down by `downsample`.
+pub fn finish(out: &mut RenderOutput, downsample: u32) {
+    if downsample > 1 {
+        out.image = downsample::downsample(&out.image, downsample);
+    }
 }
 
 /// The flags this stage adds.

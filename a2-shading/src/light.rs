@@ -46,13 +46,20 @@ pub fn sample(light: &Light, p: Vec3) -> Option<LightSample> {
 
 fn point(position: Vec3, color: Rgb, attenuation: Vec3, p: Vec3) -> Option<LightSample> {
     let to_light = position - p;
-    let distance = to_light.length();
-    // Zero (the light is on the point) or NaN: no direction to the light.
-    if distance.is_nan() || distance <= 0.0 {
+    // Scale by the largest component before squaring, so a light beyond √f32::MAX
+    // (≈ 1.8e19) away still has a finite length and a unit direction.
+    let m = to_light.abs().max_element();
+    // Zero (the light is on the point), NaN or ∞: no direction to the light.
+    if m.is_nan() || m <= 0.0 || m.is_infinite() {
         return None;
     }
-    let falloff = attenuation.x + attenuation.y * distance + attenuation.z * distance * distance;
-    Some(LightSample { direction: to_light / distance, distance, irradiance: color / falloff })
+    let scaled = to_light / m;
+    let length = scaled.length();
+    let distance = m * length;
+    // Only the terms in use: 0·∞ would be NaN should the distance still overflow.
+    let term = |c: f32, d: f32| if c == 0.0 { 0.0 } else { c * d };
+    let falloff = attenuation.x + term(attenuation.y, distance) + term(attenuation.z, distance * distance);
+    Some(LightSample { direction: scaled / length, distance, irradiance: color / falloff })
 }
 
 #[cfg(test)]

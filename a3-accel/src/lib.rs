@@ -1,7 +1,153 @@
-//! # a3-accel
+//! # Assignment 3: acceleration
 //!
-//! Assignment 3 (acceleration) will add: a binned-SAH BVH over all primitives, instancing with transforms, any-hit queries for shadow rays, and ray statistics.
+//! What this stage adds to a2-shading:
+//! * [`aabb`]: bounding boxes and the robust ray/box slab test;
+//! * [`primitive`]: the flattened list of everything a ray can be tested against;
+//! * [`build`]: the binned surface-area-heuristic (SAH) build, in parallel;
+//! * [`wide`]: the 4-wide node layout traversal uses (four boxes per SIMD test);
+//! * [`triangle4`]: four triangles per SIMD prefilter in front of a1's exact test;
+//! * [`closest`]: keeping the closest hit so that it is *exactly* brute force's;
+//! * [`bvh`]: the two-level BVH — instancing of shared and transformed meshes,
+//!   ordered traversal, any-hit queries for shadow rays, ray statistics.
 //!
-//! Not built yet: until then this stage is the previous one, a2-shading, unchanged.
+//! Shading is a2's, unchanged: [`pipeline`] is a2's pipeline with the brute-force
+//! aggregate swapped for the BVH. `--accel none` renders with a1's brute force, and
+//! the two give the same image, pixel for pixel, for any `--leaf-size`.
 
-pub use a2_shading::*;
+pub mod aabb;
+pub mod build;
+pub mod bvh;
+pub mod closest;
+pub mod primitive;
+pub mod triangle4;
+pub mod wide;
+
+use std::time::Instant;
+
+use a2_shading::ShadingFlags;
+use a2_shading::phong::Phong;
+use common::cli::{Stage, StageOutput};
+use common::render::{Pipeline, PixelCenter, RenderOptions};
+use common::scene::Scene;
+use common::scene::summary::Feature;
+
+pub use crate::bvh::{Bvh, BvhOptions};
+
+/// The assignment-3 pipeline: a2's (centre rays, Phong shading) with a BVH built
+/// over the scene. Meshes that ask for smooth normals must have them: render
+/// through [`render`], or prepare the scene with
+/// [`a2_shading::normals::with_smooth_normals`].
+///
+/// # Errors
+/// When the scene's camera is impossible at its resolution.
+pub fn pipeline<'s>(
+    scene: &'s Scene,
+    options: &BvhOptions,
+) -> Result<Pipeline<'s, Bvh<'s>, PixelCenter, Phong>, String> {
+    Ok(a2_shading::pipeline(scene)?.with_aggregate(Bvh::new(scene, options)))
+}
+
+/// Which acceleration structure intersects the scene.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum AccelKind {
+    /// a1's brute force: every ray tests every primitive (for comparison).
+    None,
+    /// The BVH of this stage.
+    #[default]
+    Bvh,
+}
+
+/// How [`render`] intersects the scene.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct AccelOptions {
+    /// BVH or brute force.
+    pub kind: AccelKind,
+    /// How the BVH is built (unused by brute force).
+    pub bvh: BvhOptions,
+}
+
+/// Renders `scene` with this stage, at `downsample`× the resolution in each
+/// direction averaged back down (1: no averaging), as a2 does. The build time is
+/// that of the BVH (0 for brute force).
+///
+/// # Errors
+/// As [`pipeline`], or if the render threads cannot start.
+pub fn render(
+    scene: &Scene,
+    downsample: u32,
+    accel: &AccelOptions,
+    opts: &RenderOptions,
+) -> Result<StageOutput, String> {
+    if accel.kind == AccelKind::None {
+        return Ok(StageOutput { output: a2_shading::render(scene, downsample, opts)?, seconds_build: 0.0 });
+    }
+    let mut scene = a2_shading::normals::with_smooth_normals(scene);
+    if downsample > 1 {
+        let s = scene.to_mut();
+        s.settings.width *= downsample;
+        s.settings.height *= downsample;
+    }
+    let start = Instant::now();
+    let pipeline = pipeline(&scene, &accel.bvh)?;
+    let seconds_build = start.elapsed().as_secs_f64();
+    let mut output = pipeline.render(opts)?;
+    if downsample > 1 {
+        output.image = a2_shading::downsample::downsample(&output.image, downsample);
+    }
+    Ok(StageOutput { output, seconds_build })
+}
+
+/// The flags this stage adds: a2's, plus the choice of acceleration structure.
+#[derive(clap::Args, Clone, Debug)]
+pub struct AccelFlags {
+    /// a2's flags.
+    #[command(flatten)]
+    pub shading: ShadingFlags,
+    /// Acceleration structure: `bvh`, or `none` for a1's brute force (same image, slower).
+    #[arg(long, value_enum, default_value_t = AccelKind::Bvh)]
+    pub accel: AccelKind,
+    /// Most primitives in one BVH leaf.
+    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u16).range(1..=255))]
+    pub leaf_size: u16,
+}
+
+impl Default for AccelFlags {
+    fn default() -> Self {
+        Self { shading: ShadingFlags { downsample: 1 }, accel: AccelKind::Bvh, leaf_size: 4 }
+    }
+}
+
+impl AccelFlags {
+    /// The [`AccelOptions`] these flags ask for.
+    #[must_use]
+    pub fn options(&self) -> AccelOptions {
+        AccelOptions { kind: self.accel, bvh: BvhOptions { leaf_size: usize::from(self.leaf_size.max(1)) } }
+    }
+}
+
+/// This stage on the shared command line.
+pub struct A3Accel;
+
+impl Stage for A3Accel {
+    type Flags = AccelFlags;
+    const IGNORES: &'static [Feature] = a2_shading::A2Shading::IGNORES;
+
+    fn notes(scene: &Scene, flags: &AccelFlags) -> Vec<String> {
+        a2_shading::A2Shading::notes(scene, &flags.shading)
+    }
+
+    fn render(scene: &Scene, flags: &AccelFlags, opts: &RenderOptions) -> Result<StageOutput, String> {
+        render(scene, flags.shading.downsample, &flags.options(), opts)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_command_line_is_well_formed() {
+        use clap::CommandFactory;
+        common::cli::Cli::<AccelFlags>::command().debug_assert();
+    }
+}

@@ -1,7 +1,170 @@
-//! # a4-antialias
+//! # Assignment 4: anti-aliasing
 //!
-//! Assignment 4 (anti-aliasing) will add: pixel samplers (regular, jittered, n-rooks, multi-jittered, Hammersley, Sobol), the course's adaptive supersampling, reconstruction filters and a thin-lens camera.
+//! What this stage adds to a3-accel:
+//! * [`samplers`]: where a pixel's samples go — regular, random, jittered, n-rooks,
+//!   multi-jittered, Hammersley, scrambled Sobol′ — each deterministic per pixel;
+//! * [`filter`]: box, tent, Gaussian and Mitchell–Netravali reconstruction filters;
+//! * [`supersample`]: n filtered samples per pixel (a per-pixel sampler);
+//! * [`adaptive`]: the course's adaptive supersampling, which shares corners and
+//!   edge points between neighbours and never traces a point twice;
+//! * [`hash`]: the per-(pixel, sample, purpose) hashing all randomness comes from.
 //!
-//! Not built yet: until then this stage is the previous one, a3-accel, unchanged.
+//! Intersection (a3's BVH) and shading (a2's Phong) are unchanged: [`render`] is
+//! a3's pipeline with the sampler swapped. One regular sample with the box filter
+//! is a3's image exactly.
 
-pub use a3_accel::*;
+pub mod adaptive;
+pub mod filter;
+pub mod hash;
+pub mod samplers;
+pub mod supersample;
+
+use std::time::Instant;
+
+use a3_accel::{AccelFlags, AccelKind, AccelOptions};
+use common::cli::{Stage, StageOutput};
+use common::render::{Aggregate, ImageSampler, Integrator, Pipeline, RenderOptions};
+use common::scene::summary::Feature;
+use common::scene::Scene;
+
+use crate::adaptive::Adaptive;
+use crate::filter::{Filter, FilterKind};
+use crate::samplers::SamplerKind;
+use crate::supersample::Supersampler;
+
+/// How pixels are sampled.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Sampling {
+    /// A fixed number of filtered samples per pixel.
+    Uniform(Supersampler),
+    /// The course's adaptive supersampling.
+    Adaptive(Adaptive),
+}
+
+impl Default for Sampling {
+    /// One regular (centre) sample, box filter: a3's image.
+    fn default() -> Self {
+        Sampling::Uniform(Supersampler { kind: SamplerKind::Regular, spp: 1, filter: Filter::new(FilterKind::Box) })
+    }
+}
+
+fn run<A: Aggregate, S: ImageSampler, I: Integrator<A>>(
+    p: Pipeline<'_, A, S, I>,
+    opts: &RenderOptions,
+) -> Result<common::render::RenderOutput, String> {
+    p.render(opts)
+}
+
+/// Renders `scene` with this stage: a3's intersection (`accel`), a2's shading and
+/// the chosen `sampling`; `downsample` as in a2.
+///
+/// # Errors
+/// When the camera is impossible or the render threads cannot start.
+pub fn render(
+    scene: &Scene,
+    downsample: u32,
+    accel: &AccelOptions,
+    sampling: &Sampling,
+    opts: &RenderOptions,
+) -> Result<StageOutput, String> {
+    let scene = a2_shading::prepare(scene, downsample);
+    let start = Instant::now();
+    let mut output = match accel.kind {
+        AccelKind::None => {
+            let p = a2_shading::pipeline(&scene)?;
+            match *sampling {
+                Sampling::Uniform(s) => run(p.with_sampler(s), opts)?,
+                Sampling::Adaptive(s) => run(p.with_sampler(s), opts)?,
+            }
+        }
+        AccelKind::Bvh => {
+            let p = a3_accel::pipeline(&scene, &accel.bvh)?;
+            match *sampling {
+                Sampling::Uniform(s) => run(p.with_sampler(s), opts)?,
+                Sampling::Adaptive(s) => run(p.with_sampler(s), opts)?,
+            }
+        }
+    };
+    let seconds_build = (start.elapsed().as_secs_f64() - output.seconds).max(0.0);
+    a2_shading::finish(&mut output, downsample);
+    Ok(StageOutput { output, seconds_build })
+}
+
+/// The flags this stage adds: a3's, plus the sampler, its sample count and filter,
+/// and adaptive supersampling.
+#[derive(clap::Args, Clone, Debug)]
+pub struct SamplingFlags {
+    /// a3's (and a2's) flags.
+    #[command(flatten)]
+    pub accel: AccelFlags,
+    /// Samples per pixel (regular and jittered need a square number).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=65536))]
+    pub spp: u32,
+    /// Where in the pixel the samples go.
+    #[arg(long, value_enum, default_value_t = SamplerKind::Regular)]
+    pub sampler: SamplerKind,
+    /// Reconstruction filter.
+    #[arg(long, value_enum, default_value_t = FilterKind::Box)]
+    pub filter: FilterKind,
+    /// Filter radius in pixels (default: the filter's own: box 0.5, tent 1, gaussian 1.5, mitchell 2).
+    #[arg(long)]
+    pub filter_radius: Option<f32>,
+    /// Adaptive supersampling with this colour tolerance (e.g. 0.05): corners first,
+    /// splitting squares whose corners differ by more (overrides --spp/--sampler).
+    #[arg(long)]
+    pub adaptive: Option<f32>,
+    /// Most times adaptive supersampling splits a square (2: up to 5×5 points a pixel).
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(0..=i64::from(adaptive::MAX_LEVEL)))]
+    pub max_level: u32,
+}
+
+impl SamplingFlags {
+    /// The [`Sampling`] these flags ask for.
+    ///
+    /// # Errors
+    /// A sample count the sampler cannot place, or a bad radius or tolerance.
+    pub fn sampling(&self) -> Result<Sampling, String> {
+        if let Some(tolerance) = self.adaptive {
+            if !(tolerance >= 0.0 && tolerance.is_finite()) {
+                return Err(format!("--adaptive tolerance must be a number ≥ 0, not {tolerance}"));
+            }
+            return Ok(Sampling::Adaptive(Adaptive { tolerance, max_level: self.max_level }));
+        }
+        self.sampler.check(self.spp)?;
+        let mut filter = Filter::new(self.filter);
+        if let Some(r) = self.filter_radius {
+            if !(r > 0.0 && r <= 8.0) {
+                return Err(format!("--filter-radius must be in (0, 8] pixels, not {r}"));
+            }
+            filter.radius = r;
+        }
+        Ok(Sampling::Uniform(Supersampler { kind: self.sampler, spp: self.spp, filter }))
+    }
+}
+
+/// This stage on the shared command line.
+pub struct A4Antialias;
+
+impl Stage for A4Antialias {
+    type Flags = SamplingFlags;
+    const IGNORES: &'static [Feature] = a3_accel::A3Accel::IGNORES;
+
+    fn notes(scene: &Scene, flags: &SamplingFlags) -> Vec<String> {
+        a3_accel::A3Accel::notes(scene, &flags.accel)
+    }
+
+    fn render(scene: &Scene, flags: &SamplingFlags, opts: &RenderOptions) -> Result<StageOutput, String> {
+        render(scene, flags.accel.shading.downsample, &flags.accel.options(), &flags.sampling()?, opts)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_command_line_is_well_formed() {
+        use clap::CommandFactory;
+        common::cli::Cli::<SamplingFlags>::command().debug_assert();
+    }
+}

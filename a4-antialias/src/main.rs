@@ -1,4 +1,4 @@
-//! `a4-antialias`: render a scene with this stage of the ray tracer.
+//! `a4-antialias`: render a scene with assignment 4's anti-aliasing.
 fn main() -> std::process::ExitCode {
-    common::cli::main::<a4_antialias::A2Shading>(env!("CARGO_PKG_NAME"))
+    common::cli::main::<a4_antialias::A4Antialias>(env!("CARGO_PKG_NAME"))
 }

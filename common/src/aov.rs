@@ -3,10 +3,13 @@
 //!
 //! * `depth`: t along the unit primary ray (+inf on a miss);
 //! * `normal`: the unit geometric normal, facing the camera (0 on a miss);
-//! * `id`: the index of the hit object in scene order, an exact integer (−1 on a miss).
+//! * `id`: the index of the hit object in scene order, an exact integer (−1 on a miss);
+//! * `density`: how many primary rays the pixel's sampler traced (a4's adaptive
+//!   supersampling shows where it refined), summing to the render's primary rays.
 //!
-//! They come from a separate ray through each pixel centre, traced only when asked
-//! for, so a render without AOVs pays nothing for them.
+//! Depth, normal and id come from a separate ray through each pixel centre, traced
+//! only when asked for, so a render without AOVs pays nothing for them; density is
+//! counted by the sampler itself.
 
 use std::path::{Path, PathBuf};
 
@@ -27,11 +30,13 @@ pub struct AovSet {
     pub normal: bool,
     /// Object index of the primary hit.
     pub id: bool,
+    /// Primary rays per pixel.
+    pub density: bool,
 }
 
 impl AovSet {
     /// The names accepted by [`AovSet::parse`].
-    pub const NAMES: [&'static str; 3] = ["depth", "normal", "id"];
+    pub const NAMES: [&'static str; 4] = ["depth", "normal", "id", "density"];
 
     /// Parses a comma-separated list such as `depth,normal,id`.
     ///
@@ -44,6 +49,7 @@ impl AovSet {
                 "depth" => set.depth = true,
                 "normal" => set.normal = true,
                 "id" => set.id = true,
+                "density" => set.density = true,
                 other => return Err(format!("unknown AOV `{other}`; the AOVs are {}", Self::NAMES.join(", "))),
             }
         }
@@ -53,7 +59,7 @@ impl AovSet {
     /// True when no AOV is requested.
     #[must_use]
     pub fn is_empty(&self) -> bool {
-        !(self.depth || self.normal || self.id)
+        !(self.depth || self.normal || self.id || self.density)
     }
 }
 
@@ -66,11 +72,17 @@ pub struct AovBuffers {
     pub normal: Option<Image>,
     /// Object index.
     pub id: Option<Channel>,
+    /// Primary rays per pixel.
+    pub density: Option<Channel>,
 }
 
 impl AovBuffers {
-    /// Traces one ray through every pixel centre and records the requested AOVs.
+    /// Traces one ray through every pixel centre and records the requested AOVs
+    /// (all but `density`, which the sampler counts).
     pub fn render<A: Aggregate>(set: &AovSet, camera: &Camera, world: &World<'_, A>) -> Self {
+        if !(set.depth || set.normal || set.id) {
+            return Self::default();
+        }
         let (w, h) = (camera.width(), camera.height());
         let samples: Vec<(f32, Vec3, f32)> = (0..w * h)
             .into_par_iter()
@@ -86,6 +98,7 @@ impl AovBuffers {
             depth: set.depth.then(|| Channel::from_pixels(w, h, samples.iter().map(|s| s.0).collect())),
             normal: set.normal.then(|| Image::from_pixels(w, h, samples.iter().map(|s| s.1).collect())),
             id: set.id.then(|| Channel::from_pixels(w, h, samples.iter().map(|s| s.2).collect())),
+            density: None,
         }
     }
 
@@ -107,6 +120,10 @@ impl AovBuffers {
             written.push(aov_path(output, "id"));
             id.write_exr(&written[written.len() - 1])?;
         }
+        if let Some(density) = &self.density {
+            written.push(aov_path(output, "density"));
+            density.write_exr(&written[written.len() - 1])?;
+        }
         Ok(written)
     }
 }
@@ -125,7 +142,8 @@ mod tests {
     #[test]
     fn parse_lists() {
         let s = AovSet::parse("depth, id").unwrap();
-        assert!(s.depth && s.id && !s.normal);
+        assert!(s.depth && s.id && !s.normal && !s.density);
+        assert!(AovSet::parse("density").unwrap().density);
         assert!(AovSet::parse("").unwrap().is_empty());
         assert!(AovSet::parse("depth,colour").unwrap_err().contains("unknown AOV `colour`"));
     }

@@ -19,7 +19,7 @@ use rayon::prelude::*;
 use crate::aov::{AovBuffers, AovSet};
 use crate::camera::Camera;
 use crate::color::Rgb;
-use crate::image::Image;
+use crate::image::{Channel, Image};
 use crate::ray::{Hit, Ray};
 use crate::scene::Scene;
 use crate::stats::RayStats;
@@ -68,10 +68,19 @@ pub trait ImageSampler: Sync {
     /// Fills a `width` × `height` image from `trace(x, y, stats)` calls at
     /// image-plane points in pixel units, in parallel, deterministically (the image
     /// must not depend on the thread count), ticking `progress` once per row done.
-    /// Returns the image and the summed statistics.
-    fn render_image<T>(&self, width: u32, height: u32, trace: &T, progress: &ProgressBar) -> (Image, RayStats)
+    fn render_image<T>(&self, width: u32, height: u32, trace: &T, progress: &ProgressBar) -> SampledImage
     where
         T: Fn(f32, f32, &mut RayStats) -> Rgb + Sync;
+}
+
+/// What an [`ImageSampler`] produces.
+pub struct SampledImage {
+    /// The image.
+    pub image: Image,
+    /// Statistics summed over all rows.
+    pub stats: RayStats,
+    /// Primary rays traced for each pixel (they sum to `stats.rays_primary`).
+    pub rays_per_pixel: Channel,
 }
 
 /// Where a pixel's rays go.
@@ -84,20 +93,24 @@ pub trait PixelSampler: Sync {
 /// Pixel-by-pixel samplers render rows in parallel; each pixel depends on its own
 /// inputs only, so the image is the same for any thread count.
 impl<P: PixelSampler> ImageSampler for P {
-    fn render_image<T>(&self, width: u32, height: u32, trace: &T, progress: &ProgressBar) -> (Image, RayStats)
+    fn render_image<T>(&self, width: u32, height: u32, trace: &T, progress: &ProgressBar) -> SampledImage
     where
         T: Fn(f32, f32, &mut RayStats) -> Rgb + Sync,
     {
         let mut image = Image::new(width, height);
+        let mut rays_per_pixel = Channel::filled(width, height, 0.0);
         let stats = image
             .pixels_mut()
             .par_chunks_mut(width as usize)
+            .zip(rays_per_pixel.pixels_mut().par_chunks_mut(width as usize))
             .enumerate()
             .progress_with(progress.clone())
-            .map(|(k, row)| {
+            .map(|(k, (row, rays))| {
                 let mut stats = RayStats::default();
-                for (j, px) in row.iter_mut().enumerate() {
+                for (j, (px, n)) in row.iter_mut().zip(rays).enumerate() {
+                    let before = stats.rays_primary;
                     *px = self.sample_pixel(j as u32, k as u32, |x, y| trace(x, y, &mut stats));
+                    *n = (stats.rays_primary - before) as f32;
                 }
                 stats
             })
@@ -105,7 +118,7 @@ impl<P: PixelSampler> ImageSampler for P {
                 a += b;
                 a
             });
-        (image, stats)
+        SampledImage { image, stats, rays_per_pixel }
     }
 }
 
@@ -210,12 +223,10 @@ impl<A: Aggregate, S: ImageSampler, I: Integrator<A>> Pipeline<'_, A, S, I> {
                 .unwrap_or_else(|_| ProgressStyle::default_bar()),
         );
         let trace = |x: f32, y: f32, stats: &mut RayStats| self.trace_primary(x, y, stats);
-        let (image, stats) = pool.install(|| self.sampler.render_image(w, h, &trace, &bar));
-        let aovs = if opts.aovs.is_empty() {
-            AovBuffers::default()
-        } else {
-            pool.install(|| AovBuffers::render(&opts.aovs, &self.camera, &self.world))
-        };
+        let sampled = pool.install(|| self.sampler.render_image(w, h, &trace, &bar));
+        let mut aovs = pool.install(|| AovBuffers::render(&opts.aovs, &self.camera, &self.world));
+        aovs.density = opts.aovs.density.then_some(sampled.rays_per_pixel);
+        let (image, stats) = (sampled.image, sampled.stats);
         bar.finish_and_clear();
         Ok(RenderOutput { image, aovs, stats, seconds: start.elapsed().as_secs_f64(), threads })
     }

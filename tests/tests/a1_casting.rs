@@ -38,7 +38,7 @@ fn assignment_1_layout_and_id_aov() {
         return;
     }
     let scene = load_at(&project_scene("a1-course.toml"), 128, 128);
-    let opts = RenderOptions { aovs: AovSet { id: true, depth: true, normal: true }, ..Default::default() };
+    let opts = RenderOptions { aovs: AovSet { id: true, depth: true, normal: true, density: true }, ..Default::default() };
     let out = a1_casting::render(&scene, &opts).unwrap();
     let id = out.aovs.id.as_ref().unwrap();
     // Objects in scene order: 0 bunny, 1 sphere z=+1, 2 sphere z=−1.
@@ -66,6 +66,8 @@ fn assignment_1_layout_and_id_aov() {
     let normal = out.aovs.normal.as_ref().unwrap();
     let n = normal.get(23, 64);
     assert!((n.length() - 1.0).abs() < 1e-5 && n.dot(ray.dir) < 0.0);
+    // One centre ray per pixel.
+    assert!(out.aovs.density.as_ref().unwrap().pixels().iter().all(|&n| n == 1.0));
     // Hit pixels are the material colour (white), misses the background (black).
     assert_eq!(out.image.get(64, 64), Vec3::ONE);
     assert_eq!(out.image.get(0, 0), Vec3::ZERO);

@@ -1,0 +1,199 @@
+//! Single-thread ray throughput of the BVH on the Stanford bunny (69,451 triangles):
+//! primary (camera, coherent) rays, random (incoherent) rays and shadow (any-hit)
+//! rays, plus the build time and the bytes per triangle.
+//!
+//! ```sh
+//! cargo run --release -p a3-accel --example throughput [-- path/to/mesh.obj]
+//! ```
+//!
+//! Rays are generated up front so that only `intersect`/`occluded` is timed (the
+//! full `Aggregate` calls: traversal, primitive tests and, for closest hits, a1's
+//! `resolve` of the winner). Each kind runs for at least a second of the thread's
+//! CPU time (`/proc/thread-self/schedstat`, so that other processes on a shared
+//! machine count less; wall time where that file is missing).
+//!
+//! The scene: the mesh alone, untransformed; the camera 2.5 bounding radii in front
+//! of it, 45° wide, 1024 × 1024 (the model covers about a quarter of the pixels).
+//! Random rays start on a sphere of two bounding radii and aim at random points of
+//! the model's box; shadow rays go from random points of random triangles (offset
+//! by 10⁻⁴ radii along the normal) to a point light, with `t_max` = 1 at the light.
+//!
+//! Environment knobs, for profiling: `LEAF=1,4` (leaf sizes, default 1,2,4,8),
+//! `RAYS=20000` (rays per kind), `ONE_PASS=1` (a single pass instead of a second),
+//! `ONLY=primary|random|shadow`.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Instant;
+
+use a3_accel::{Bvh, BvhOptions};
+use common::camera::{Camera, CameraSpec};
+use common::math::Vec3;
+use common::ray::Ray;
+use common::render::Aggregate;
+use common::scene::{self, Material, Object, RenderSettings, Scene, Shape};
+use common::stats::RayStats;
+
+/// A hash of `i` to [0, 1): random numbers as a pure function of an index.
+fn hash01(i: u64) -> f32 {
+    let mut x = i.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ 0x2545_f491_4f6c_dd1d;
+    x ^= x >> 33;
+    x = x.wrapping_mul(0xff51_afd7_ed55_8ccd);
+    x ^= x >> 33;
+    (x >> 40) as f32 / (1u64 << 24) as f32
+}
+
+fn hash_vec(i: u64) -> Vec3 {
+    Vec3::new(hash01(3 * i), hash01(3 * i + 1), hash01(3 * i + 2))
+}
+
+/// One measurement: throughput, fraction of rays that hit, and per-ray work.
+struct Measured {
+    mrays: f64,
+    hit_fraction: f64,
+    nodes_per_ray: f64,
+    tests_per_ray: f64,
+}
+
+/// Nanoseconds this thread has spent on a CPU (Linux `schedstat`), if available:
+/// on a shared machine this is steadier than wall time, which counts the time other
+/// processes hold the core.
+fn thread_cpu_ns() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    text.split_whitespace().next()?.parse().ok()
+}
+
+/// Runs `f` over `rays` repeatedly for at least a second of this thread's CPU time.
+#[inline(never)]
+fn measure(rays: &[Ray], mut f: impl FnMut(&Ray, &mut RayStats) -> bool) -> Measured {
+    let (wall, cpu) = (Instant::now(), thread_cpu_ns());
+    let elapsed = || match (cpu, thread_cpu_ns()) {
+        (Some(a), Some(b)) => (b - a) as f64 * 1e-9,
+        _ => wall.elapsed().as_secs_f64(),
+    };
+    let (mut traced, mut hits) = (0u64, 0u64);
+    let mut stats = RayStats::default();
+    let min_seconds = if std::env::var_os("ONE_PASS").is_some() { 0.0 } else { 1.0 };
+    while traced == 0 || elapsed() < min_seconds {
+        for r in rays {
+            hits += u64::from(f(r, &mut stats));
+        }
+        traced += rays.len() as u64;
+    }
+    let n = traced as f64;
+    Measured {
+        mrays: n / elapsed() / 1e6,
+        hit_fraction: hits as f64 / n,
+        nodes_per_ray: stats.nodes_visited as f64 / n,
+        tests_per_ray: stats.primitive_tests as f64 / n,
+    }
+}
+
+fn report(kind: &str, m: &Measured, hit_word: &str) {
+    println!(
+        "  {kind:<8} {:6.2} Mrays/s  ({:4.1}% {hit_word}; {:5.1} nodes, {:5.1} primitive tests per ray)",
+        m.mrays,
+        100.0 * m.hit_fraction,
+        m.nodes_per_ray,
+        m.tests_per_ray
+    );
+}
+
+fn main() -> Result<(), String> {
+    let path = std::env::args().nth(1).map(PathBuf::from).unwrap_or_else(|| {
+        let shared = scene::find_shared_scenes(std::path::Path::new(env!("CARGO_MANIFEST_DIR")));
+        shared.unwrap_or_default().join("obj/bunny/stanford-bunny.obj")
+    });
+    let model = scene::obj::load(&path, &mut Vec::new()).map_err(|e| e.to_string())?;
+    let mesh = model.mesh;
+    let triangles = mesh.triangles.len();
+    let (lo, hi) = mesh.bounds();
+    let (center, radius) = ((lo + hi) * 0.5, (hi - lo).length() * 0.5);
+    let spec = CameraSpec {
+        eye: center + Vec3::new(0.0, 0.0, 2.5 * radius),
+        view: -Vec3::Z,
+        up: Vec3::Y,
+        fov_degrees: 45.0,
+        distance: 1.0,
+    };
+    let (w, h) = (1024, 1024);
+    let scene = Scene {
+        source: None,
+        camera: spec,
+        settings: RenderSettings { width: w, height: h, ..Default::default() },
+        background: Vec3::ZERO,
+        ambient: Vec3::ONE,
+        materials: vec![Material::default()],
+        lights: Vec::new(),
+        objects: vec![Object { name: None, shape: Shape::Mesh(Arc::new(mesh.clone())), material: 0, transform: None }],
+    };
+    println!("mesh {} ({triangles} triangles)", path.display());
+
+    let leaf_sizes: Vec<usize> = match std::env::var("LEAF") {
+        Ok(v) => v.split(',').filter_map(|x| x.parse().ok()).collect(),
+        Err(_) => vec![1, 2, 4, 8],
+    };
+    let count: usize = std::env::var("RAYS").ok().and_then(|v| v.parse().ok()).unwrap_or(1_000_000);
+    for leaf_size in leaf_sizes {
+        let options = BvhOptions { leaf_size };
+        let start = Instant::now();
+        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().map_err(|e| e.to_string())?;
+        let bvh = one.install(|| Bvh::new(&scene, &options));
+        let build_1 = start.elapsed().as_secs_f64();
+        let start = Instant::now();
+        let bvh_n = Bvh::new(&scene, &options);
+        let build_n = start.elapsed().as_secs_f64();
+        drop(bvh_n);
+        let summary = bvh.summary();
+
+        // Primary rays: every pixel of the camera, in scan order.
+        let camera = Camera::new(spec, w, h)?;
+        let primary: Vec<Ray> = (0..w * h)
+            .step_by((w * h) as usize / count.min((w * h) as usize))
+            .map(|i| camera.ray((i % w) as f32, (i / w) as f32))
+            .collect();
+        // Random rays: from points around the model towards points inside its box.
+        let random: Vec<Ray> = (0..count as u64)
+            .map(|i| {
+                let o = center + (hash_vec(2 * i) * 2.0 - 1.0).normalize_or(Vec3::X) * 2.0 * radius;
+                let target = lo + hash_vec(2 * i + 1) * (hi - lo);
+                Ray::new(o, (target - o).normalize())
+            })
+            .collect();
+        // Shadow rays: from random points on random triangles towards a light.
+        let light = center + Vec3::new(1.0, 2.0, 1.5) * radius * 2.0;
+        let shadow: Vec<Ray> = (0..count as u64)
+            .map(|i| {
+                let t = mesh.triangles[(hash01(3 * i) * triangles as f32) as usize % triangles];
+                let [a, b, c] = t.map(|v| mesh.positions[v as usize]);
+                let (mut u, mut v) = (hash01(3 * i + 1), hash01(3 * i + 2));
+                if u + v > 1.0 {
+                    (u, v) = (1.0 - u, 1.0 - v);
+                }
+                let p = a + u * (b - a) + v * (c - a);
+                let n = (b - a).cross(c - a).normalize_or(Vec3::Y);
+                let n = if n.dot(light - p) < 0.0 { -n } else { n };
+                let origin = p + n * (1e-4 * radius);
+                Ray::new(origin, light - origin)
+            })
+            .collect();
+
+        println!(
+            "leaf size {leaf_size}: build {build_1:.3} s on 1 thread, {build_n:.3} s on {}; {} wide nodes, {:.1} bytes/triangle",
+            rayon::current_num_threads(),
+            summary.nodes,
+            summary.bytes as f64 / triangles as f64
+        );
+        let only = std::env::var("ONLY").unwrap_or_default();
+        if only.is_empty() || only == "primary" {
+            report("primary", &measure(&primary, |r, s| bvh.intersect(r, f32::INFINITY, s).is_some()), "hit");
+        }
+        if only.is_empty() || only == "random" {
+            report("random", &measure(&random, |r, s| bvh.intersect(r, f32::INFINITY, s).is_some()), "hit");
+        }
+        if only.is_empty() || only == "shadow" {
+            report("shadow", &measure(&shadow, |r, s| bvh.occluded(r, 1.0, s)), "blocked");
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,591 @@
+//! The BVH aggregate: two levels, instancing, ordered traversal, any-hit queries.
+//!
+//! # Two levels
+//!
+//! Objects without a transform are flattened into one world-space tree, the *top
+//! level*: their spheres, cones and triangles are its leaves' primitives. An object
+//! with a transform (or a mesh several objects share) becomes an *instance*: its
+//! primitives get a tree of their own in object space — built once per mesh, however
+//! many objects use it — and the top level holds one [`Primitive::Instance`] whose box
+//! is the transformed box of that tree. A ray reaching an instance is carried into
+//! object space exactly as brute force carries it (`Transform::ray_to_object`, which
+//! keeps t), and continues down the instance's tree. Memory is then proportional to
+//! the distinct meshes plus a small record per instance.
+//!
+//! # Traversal
+//!
+//! Depth-first with a fixed-size stack of (node, entry distance). At a wide node the
+//! four child boxes are tested at once ([`Node4::hit`]); the children met are pushed
+//! far to near, so the nearest is visited first and its hit shrinks the distance
+//! beyond which the others are skipped when popped. An any-hit query ([`Bvh::occluded`],
+//! for shadow rays) stops at the first primitive that blocks the ray.
+//!
+//! # Cost of a tiny scene
+//!
+//! A scene of at most `leaf_size` primitives is a single leaf: one box test, then its
+//! primitives — the same tests brute force does plus one.
+//!
+//! # Statistics
+//!
+//! `nodes_visited` counts the box tests of traversal: one per wide node whose four
+//! children are tested, and one for the root box when the whole tree is a leaf.
+//! `primitive_tests` counts primitives tested: every triangle of a block the SIMD
+//! prefilter tests, and every other primitive (not the rare tie re-tests of
+//! [`crate::closest`]); instances are not primitives, their trees' nodes count.
+
+use std::cell::RefCell;
+use std::collections::HashMap;
+use std::mem::size_of;
+use std::sync::Arc;
+
+use a1_casting::brute_force::BruteForce;
+use a1_casting::surface::{PrimitiveHit, resolve};
+use a1_casting::triangle::{self, TriangleRay};
+use common::glam::BVec4A;
+use common::math::{DVec3, Vec3, Vec4};
+use common::ray::{Hit, Ray};
+use common::render::Aggregate;
+use common::scene::{Mesh, Object, Scene, Shape};
+use common::stats::RayStats;
+use common::transform::Transform;
+
+use crate::aabb::{Aabb, SlabRay};
+use crate::build::{self, MAX_DEPTH};
+use crate::closest::{Retest, Search};
+use crate::primitive::{PrimId, Primitive, shape_primitives};
+use crate::triangle4::{BlockRay, TriangleBlock};
+use crate::wide::{ChildRef, Node4, WideRay, collapse};
+
+/// How the BVH is built.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BvhOptions {
+    /// Most primitives in one leaf (≥ 1).
+    pub leaf_size: usize,
+}
+
+impl Default for BvhOptions {
+    fn default() -> Self {
+        Self { leaf_size: 4 }
+    }
+}
+
+/// One BVH over primitives in one space (the world, or an object's own).
+///
+/// Each leaf's primitives start at a multiple of four in `primitives` (padded with
+/// [`Primitive::Empty`]), so that leaf slot `i` is lane `i % 4` of block `i / 4`.
+#[derive(Clone, Debug, Default)]
+pub struct Tree {
+    nodes: Vec<Node4>,
+    root: ChildRef,
+    bounds: Aabb,
+    primitives: Vec<Primitive>,
+    ids: Vec<PrimId>,
+    blocks: Vec<TriangleBlock>,
+    count: usize,
+}
+
+/// A traversal stack entry: a node or leaf still to visit, and where the ray enters it.
+type Entry = (ChildRef, f32);
+
+/// Entries the stack can hold. A tree is at most [`MAX_DEPTH`] deep and a wide node
+/// replaces itself by at most 4 children, so one tree needs at most 3·`MAX_DEPTH` + 1
+/// entries; an instance's tree stacks on top of the world tree's; 4 more slots take
+/// the discarded writes of [`push_by_distance`]. That is under 512, a power of two, so
+/// indices can be masked with [`STACK_MASK`] (which never changes one) instead of
+/// bounds-checked.
+const STACK_SIZE: usize = 512;
+const STACK_MASK: usize = STACK_SIZE - 1;
+const _: () = assert!(2 * (3 * MAX_DEPTH + 1) + 4 <= STACK_SIZE);
+
+/// A traversal stack.
+type Stack = [Entry; STACK_SIZE];
+
+thread_local! {
+    /// Each thread's traversal stack, reused from ray to ray so that a ray pays
+    /// neither an allocation nor the initialisation of the array.
+    static STACK: RefCell<Box<Stack>> = RefCell::new(Box::new([(ChildRef::default(), 0.0); STACK_SIZE]));
+}
+
+impl Tree {
+    /// Builds the tree over `items` (primitive, where it came from, its bounds).
+    #[must_use]
+    pub fn build(items: Vec<(Primitive, PrimId, Aabb)>, options: &BvhOptions) -> Self {
+        let boxes: Vec<Aabb> = items.iter().map(|i| i.2).collect();
+        let binary = build::build(&boxes, options.leaf_size);
+        let (mut nodes, mut root) = collapse(&binary);
+        let mut tree = Self {
+            bounds: binary.nodes.first().map_or(Aabb::EMPTY, |n| n.bounds),
+            count: items.len(),
+            ..Self::default()
+        };
+        // Lay the leaves out block by block, in the order the nodes name them.
+        let mut place = |leaf: &mut ChildRef| {
+            let first = tree.primitives.len();
+            for &i in &binary.order[leaf.index as usize..(leaf.index + leaf.count) as usize] {
+                tree.primitives.push(items[i as usize].0);
+                tree.ids.push(items[i as usize].1);
+            }
+            while tree.primitives.len() % 4 != 0 {
+                tree.primitives.push(Primitive::Empty);
+                tree.ids.push(PrimId::default());
+            }
+            leaf.index = first as u32;
+        };
+        if root.is_leaf() {
+            place(&mut root);
+        }
+        for node in &mut nodes {
+            for child in node.children.iter_mut().filter(|c| c.is_leaf()) {
+                place(child);
+            }
+        }
+        tree.blocks = tree
+            .primitives
+            .chunks(4)
+            .map(|chunk| {
+                let mut block = TriangleBlock::EMPTY;
+                for (lane, p) in chunk.iter().enumerate() {
+                    match p {
+                        Primitive::Triangle(v) => block.set_triangle(lane, *v),
+                        Primitive::Empty => {}
+                        _ => block.set_other(lane),
+                    }
+                }
+                block
+            })
+            .collect();
+        tree.nodes = nodes;
+        tree.root = root;
+        tree
+    }
+
+    /// The box around everything in the tree.
+    #[must_use]
+    pub fn bounds(&self) -> Aabb {
+        self.bounds
+    }
+
+    /// Number of primitives.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.count
+    }
+
+    /// Whether the tree holds nothing.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.count == 0
+    }
+
+    /// Number of wide nodes.
+    #[must_use]
+    pub fn node_count(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// Bytes of the tree's own arrays (nodes, primitives, ids).
+    #[must_use]
+    pub fn memory_bytes(&self) -> usize {
+        self.nodes.len() * size_of::<Node4>()
+            + self.primitives.len() * size_of::<Primitive>()
+            + self.ids.len() * size_of::<PrimId>()
+            + self.blocks.len() * size_of::<TriangleBlock>()
+    }
+}
+
+/// An object drawn through its own object-space tree.
+#[derive(Clone, Copy, Debug)]
+pub struct Instance {
+    /// The object's index in scene order.
+    pub object: u32,
+    /// Its tree, an index into the object-space trees.
+    pub tree: u32,
+    /// Its transform (`None` for a shared mesh drawn as it is).
+    pub transform: Option<Transform>,
+}
+
+/// A ray as one tree sees it: in that tree's space, with its precomputed forms. The
+/// triangle test's precomputation is made when the first triangle is reached (a
+/// ray that misses everything, or meets only spheres, never pays for it).
+struct LocalRay {
+    ray: Ray,
+    wide: WideRay,
+    slab: SlabRay,
+    triangle: Option<(TriangleRay, BlockRay)>,
+}
+
+impl LocalRay {
+    #[inline(always)]
+    fn new(ray: Ray) -> Self {
+        let slab = SlabRay::new(&ray);
+        Self { ray, wide: WideRay::new(&slab), slab, triangle: None }
+    }
+
+    /// Makes a1's precomputed form of the ray for the watertight triangle test, and
+    /// the prefilter's, if not done yet.
+    #[inline(always)]
+    fn prepare_triangles(&mut self) -> &(TriangleRay, BlockRay) {
+        self.triangle.get_or_insert_with(|| (TriangleRay::new(&self.ray), BlockRay::new(&self.ray)))
+    }
+}
+
+/// Size and shape of a built BVH, for `--stats`, benchmarks and tests.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct BvhSummary {
+    /// Primitives in the world-space tree (instances count one each).
+    pub top_primitives: usize,
+    /// Primitives in all object-space trees (each shared tree once).
+    pub object_primitives: usize,
+    /// Object-space trees (distinct meshes and transformed shapes).
+    pub object_trees: usize,
+    /// Instances.
+    pub instances: usize,
+    /// Wide nodes over all trees.
+    pub nodes: usize,
+    /// Bytes of all BVH arrays (nodes, primitives, ids, instances).
+    pub bytes: usize,
+}
+
+/// The BVH over a scene's objects: the a3 [`Aggregate`].
+pub struct Bvh<'s> {
+    objects: &'s [Object],
+    top: Tree,
+    object_trees: Vec<Tree>,
+    instances: Vec<Instance>,
+    /// For rays with NaN or infinite components, whose hits are defined by what
+    /// brute force does with them.
+    brute_force: BruteForce<'s>,
+}
+
+impl<'s> Bvh<'s> {
+    /// Builds the BVH over all of `scene`'s objects.
+    #[must_use]
+    pub fn new(scene: &'s Scene, options: &BvhOptions) -> Self {
+        let objects = &scene.objects[..];
+        // How many objects use each mesh: a shared mesh is stored once.
+        let mut mesh_uses: HashMap<*const Mesh, usize> = HashMap::new();
+        for o in objects {
+            if let Shape::Mesh(m) = &o.shape {
+                *mesh_uses.entry(Arc::as_ptr(m)).or_default() += 1;
+            }
+        }
+        let mut top_items = Vec::new();
+        let mut object_trees: Vec<Tree> = Vec::new();
+        let mut tree_of_mesh: HashMap<*const Mesh, u32> = HashMap::new();
+        let mut instances = Vec::new();
+        let object_items = |shape: &Shape, object: u32| -> Vec<(Primitive, PrimId, Aabb)> {
+            shape_primitives(shape)
+                .into_iter()
+                .enumerate()
+                .map(|(k, p)| (p, PrimId { object, index: k as u32 }, p.bounds()))
+                .collect()
+        };
+        for (index, object) in objects.iter().enumerate() {
+            let id = index as u32;
+            let shared = match &object.shape {
+                Shape::Mesh(m) => mesh_uses.get(&Arc::as_ptr(m)).is_some_and(|&n| n > 1),
+                _ => false,
+            };
+            if object.transform.is_none() && !shared {
+                top_items.extend(object_items(&object.shape, id));
+                continue;
+            }
+            let mut new_tree = || {
+                object_trees.push(Tree::build(object_items(&object.shape, 0), options));
+                (object_trees.len() - 1) as u32
+            };
+            let tree = match &object.shape {
+                Shape::Mesh(m) => *tree_of_mesh.entry(Arc::as_ptr(m)).or_insert_with(new_tree),
+                _ => new_tree(),
+            };
+            let t = &object_trees[tree as usize];
+            if t.is_empty() {
+                continue;
+            }
+            let bounds = world_bounds(&t.bounds, object.transform.as_ref(), scene.camera.eye);
+            top_items.push((Primitive::Instance(instances.len() as u32), PrimId { object: id, index: 0 }, bounds));
+            instances.push(Instance { object: id, tree, transform: object.transform });
+        }
+        Self {
+            objects,
+            top: Tree::build(top_items, options),
+            object_trees,
+            instances,
+            brute_force: BruteForce::new(scene),
+        }
+    }
+
+    /// A box around everything in the scene (world space; padded, see
+    /// [`Primitive::bounds`]).
+    #[must_use]
+    pub fn bounds(&self) -> Aabb {
+        self.top.bounds
+    }
+
+    /// Size and memory of the structure.
+    #[must_use]
+    pub fn summary(&self) -> BvhSummary {
+        BvhSummary {
+            top_primitives: self.top.len(),
+            object_primitives: self.object_trees.iter().map(Tree::len).sum(),
+            object_trees: self.object_trees.len(),
+            instances: self.instances.len(),
+            nodes: self.top.node_count() + self.object_trees.iter().map(Tree::node_count).sum::<usize>(),
+            bytes: self.top.memory_bytes()
+                + self.object_trees.iter().map(Tree::memory_bytes).sum::<usize>()
+                + self.instances.len() * size_of::<Instance>(),
+        }
+    }
+
+    /// Runs the search for `ray` through the whole scene.
+    #[inline]
+    fn search<const ANY: bool>(&self, ray: &Ray, search: &mut Search<'_>) -> bool {
+        if self.top.is_empty() {
+            return false;
+        }
+        let mut local = LocalRay::new(*ray);
+        STACK.with(|cell| match cell.try_borrow_mut() {
+            Ok(mut stack) => self.traverse::<ANY>(&self.top, &mut local, None, search, &mut stack, 0),
+            // Only if a search ran inside a search on this thread; never in practice.
+            Err(_) => {
+                let mut stack = Box::new([(ChildRef::default(), 0.0); STACK_SIZE]);
+                self.traverse::<ANY>(&self.top, &mut local, None, search, &mut stack, 0)
+            }
+        })
+    }
+
+    /// Traverses `tree` with `ray` (in the tree's space); `object` names the object of
+    /// every primitive when the tree is an instance's. Returns true when an any-hit
+    /// query found its hit.
+    fn traverse<const ANY: bool>(
+        &self,
+        tree: &Tree,
+        ray: &mut LocalRay,
+        object: Option<u32>,
+        search: &mut Search<'_>,
+        stack: &mut Stack,
+        base: usize,
+    ) -> bool {
+        // This tree's entries sit above `base`, those of the tree that led here.
+        if tree.root.is_leaf() {
+            search.stats.nodes_visited += 1;
+            match tree.bounds.hit(&ray.slab, search.cull_distance()) {
+                Some(t) => stack[base & STACK_MASK] = (tree.root, t),
+                None => return false,
+            }
+        } else {
+            stack[base & STACK_MASK] = (tree.root, 0.0);
+        }
+        let mut top = base + 1;
+        while top > base {
+            top -= 1;
+            let (mut node, t_enter) = stack[top & STACK_MASK];
+            if t_enter > search.cull_distance() {
+                continue;
+            }
+            // Down through interior nodes, nearest child first, the others onto the stack.
+            while !node.is_leaf() {
+                search.stats.nodes_visited += 1;
+                let n = &tree.nodes[node.index as usize];
+                let (met, t) = n.hit(&ray.wide, search.cull_distance());
+                if !met.any() {
+                    break;
+                }
+                (top, node) = push_by_distance(stack, top, met, t, &n.children);
+            }
+            if node.is_leaf() {
+                // Block by block: the prefilter names the lanes a1's kernels must test.
+                let first_block = node.index as usize / 4;
+                let blocks = first_block..first_block + (node.count as usize).div_ceil(4);
+                for (b, block) in tree.blocks[blocks].iter().enumerate() {
+                    let mut lanes = if block.triangles == 0 {
+                        block.others
+                    } else {
+                        search.stats.primitive_tests += u64::from(BEFORE[block.triangles as usize & 15][4]);
+                        block.candidates(&ray.prepare_triangles().1)
+                    };
+                    while lanes != 0 {
+                        let i = (first_block + b) * 4 + lanes.trailing_zeros() as usize;
+                        lanes &= lanes - 1;
+                        let id = tree.ids[i];
+                        let id = PrimId { object: object.unwrap_or(id.object), index: id.index };
+                        if self.test_primitive::<ANY>(&tree.primitives[i], id, ray, search, stack, top) && ANY {
+                            return true;
+                        }
+                    }
+                }
+            }
+        }
+        false
+    }
+
+    /// Tests one primitive; returns true when it blocks the ray (any-hit) or was hit.
+    #[inline(always)]
+    fn test_primitive<const ANY: bool>(
+        &self,
+        primitive: &Primitive,
+        id: PrimId,
+        ray: &mut LocalRay,
+        search: &mut Search<'_>,
+        stack: &mut Stack,
+        top: usize,
+    ) -> bool {
+        let hit = |t: f32, primitive: u32, b: Vec3| PrimitiveHit { t, object: id.object, primitive, b };
+        match primitive {
+            Primitive::Triangle(p) => {
+                // Counted by the leaf loop with its block. Prepared by the leaf loop, which ran the prefilter.
+                let Some((tr, _)) = &ray.triangle else { return false };
+                if ANY {
+                    return triangle::intersect(*p, tr, search.t_max()).is_some();
+                }
+                search.offer(
+                    id.order(),
+                    || Retest::Triangle(*p, *tr),
+                    |t_max| triangle::intersect(*p, tr, t_max).map(|h| hit(h.t, id.index, h.b)),
+                );
+            }
+            Primitive::Sphere(s) => {
+                search.stats.primitive_tests += 1;
+                if ANY {
+                    return s.intersect(&ray.ray, search.t_max()).is_some();
+                }
+                search.offer(
+                    id.order(),
+                    || Retest::ByDistance,
+                    |t_max| s.intersect(&ray.ray, t_max).map(|t| hit(t, id.index, Vec3::ZERO)),
+                );
+            }
+            Primitive::Cone(c) => {
+                search.stats.primitive_tests += 1;
+                if ANY {
+                    return c.intersect(&ray.ray, search.t_max()).is_some();
+                }
+                search.offer(
+                    id.order(),
+                    || Retest::ByDistance,
+                    |t_max| c.intersect(&ray.ray, t_max).map(|(t, part)| hit(t, part as u32, Vec3::ZERO)),
+                );
+            }
+            Primitive::Instance(i) => {
+                let Some(inst) = self.instances.get(*i as usize) else { return false };
+                let Some(tree) = self.object_trees.get(inst.tree as usize) else { return false };
+                // Into object space exactly as brute force does it.
+                let local = inst.transform.as_ref().map_or(ray.ray, |t| t.ray_to_object(&ray.ray));
+                return self.traverse::<ANY>(tree, &mut LocalRay::new(local), Some(inst.object), search, stack, top);
+            }
+            Primitive::Empty => {}
+        }
+        false
+    }
+}
+
+/// `BEFORE[mask][i]`: how many of the bits of the 4-bit `mask` are below bit i, and
+/// `BEFORE[mask][4]` how many there are in all (a table: the baseline x86-64 target
+/// has no popcount instruction).
+const BEFORE: [[u8; 5]; 16] = {
+    let mut table = [[0u8; 5]; 16];
+    let mut mask = 0;
+    while mask < 16 {
+        let mut i = 1;
+        while i <= 4 {
+            table[mask][i] = table[mask][i - 1] + ((mask >> (i - 1)) & 1) as u8;
+            i += 1;
+        }
+        mask += 1;
+    }
+    table
+};
+
+/// Of the children met (`met`, with entry distances `t`), returns the nearest and
+/// pushes the others above `top`; returns the new top too. Without branches, which a
+/// CPU could not predict here: the nearest is found by a SIMD minimum, and child i
+/// of the others goes to slot `top + (others before i)` — a child not pushed lands
+/// on the slot of the next one, which overwrites it, or just past the new top. The
+/// others are not sorted: by the time they are popped the nearest child's hit is
+/// usually known, and they are culled by their entry distance.
+#[inline(always)]
+fn push_by_distance(
+    stack: &mut Stack,
+    top: usize,
+    met: BVec4A,
+    t: Vec4,
+    children: &[ChildRef; 4],
+) -> (usize, ChildRef) {
+    let mask = met.bitmask() as usize & 15;
+    let masked = Vec4::select(met, t, Vec4::INFINITY);
+    let nearest =
+        (masked.cmpeq(Vec4::splat(masked.min_element())).bitmask() as usize & mask).trailing_zeros() as usize & 3;
+    let others = mask & !(1 << nearest);
+    let before = &BEFORE[others];
+    let td = t.to_array();
+    for i in 0..4 {
+        stack[(top + usize::from(before[i])) & STACK_MASK] = (children[i], td[i]);
+    }
+    (top + usize::from(before[4]), children[nearest])
+}
+
+/// The world box of an object-space box under `transform`: its eight corners
+/// transformed (in f64), padded for the rounding of `Transform::ray_to_object`.
+///
+/// A ray is tested against the box in world space but against the geometry in
+/// object space, after a transform that rounds; the two can disagree by a few ulps
+/// of the ray's coordinates times the transform's condition number κ. The pad,
+/// 2⁻¹⁶·κ·(the largest coordinate of the box or of the camera), keeps every hit the
+/// object-space test can find inside the box.
+fn world_bounds(b: &Aabb, transform: Option<&Transform>, eye: Vec3) -> Aabb {
+    let Some(t) = transform else { return *b };
+    if !(b.lo.is_finite() && b.hi.is_finite()) {
+        return Aabb { lo: Vec3::NEG_INFINITY, hi: Vec3::INFINITY };
+    }
+    let m = t.world_from_object.as_dmat4();
+    let mut lo = DVec3::INFINITY;
+    let mut hi = DVec3::NEG_INFINITY;
+    for corner in 0..8 {
+        let pick = |bit: u32, axis: usize| if corner & (1 << bit) != 0 { b.hi[axis] } else { b.lo[axis] };
+        let c = DVec3::new(f64::from(pick(0, 0)), f64::from(pick(1, 1)), f64::from(pick(2, 2)));
+        let w = m.transform_point3(c);
+        lo = lo.min(w);
+        hi = hi.max(w);
+    }
+    let norm = |m: common::math::Mat4| {
+        let a = common::math::Mat3::from_mat4(m).transpose();
+        [a.x_axis, a.y_axis, a.z_axis].iter().map(|r| r.abs().element_sum()).fold(0.0f32, f32::max)
+    };
+    let kappa = norm(t.world_from_object) * norm(t.object_from_world);
+    let scale = lo.abs().max(hi.abs()).max_element().max(f64::from(eye.abs().max_element()));
+    let pad = scale * f64::from(kappa.max(1.0)) / 65536.0;
+    let world = Aabb { lo: (lo - pad).as_vec3(), hi: (hi + pad).as_vec3() };
+    if world.lo.is_finite() && world.hi.is_finite() {
+        world
+    } else {
+        Aabb { lo: Vec3::NEG_INFINITY, hi: Vec3::INFINITY }
+    }
+}
+
+/// True when every component is finite and the direction is not zero: the BVH's
+/// own rays. Others (which no camera produces) are answered by brute force, whose
+/// behaviour defines them.
+#[inline(always)]
+fn is_finite(ray: &Ray, t_max: f32) -> bool {
+    ray.origin.is_finite() && ray.dir.is_finite() && ray.dir != Vec3::ZERO && !t_max.is_nan()
+}
+
+impl Aggregate for Bvh<'_> {
+    fn intersect(&self, ray: &Ray, t_max: f32, stats: &mut RayStats) -> Option<Hit> {
+        if !is_finite(ray, t_max) {
+            return self.brute_force.intersect(ray, t_max, stats);
+        }
+        let mut search = Search::new(t_max, stats);
+        self.search::<false>(ray, &mut search);
+        let best = search.result()?;
+        Some(resolve(&self.objects[best.hit.object as usize], best.hit, ray))
+    }
+
+    fn occluded(&self, ray: &Ray, t_max: f32, stats: &mut RayStats) -> bool {
+        if !is_finite(ray, t_max) {
+            return self.brute_force.occluded(ray, t_max, stats);
+        }
+        let mut search = Search::new(t_max, stats);
+        self.search::<true>(ray, &mut search)
+    }
+}

@@ -1,0 +1,224 @@
+//! Keeping the closest hit so that the BVH returns *exactly* what brute force returns.
+//!
+//! Both compute each candidate with the same a1 kernel on the same (object-space)
+//! ray, so a primitive's t is bit-identical in both. They differ in *order*: brute
+//! force tests primitives in scene order (object, then triangle), each with
+//! `t_max` = the t of the hit it holds so far; the BVH tests them front to back.
+//! The order matters only when candidates are (nearly) tied — a ray through the edge
+//! two triangles share, or through a vertex six share — and then it decides which
+//! primitive, hence which normal, material and pixel, wins.
+//!
+//! "Nearly": for spheres and cones "the kernel hits with `t_max`" is exactly
+//! `t < t_max`, but the watertight triangle test compares a scaled t without
+//! dividing (`t_scaled ≤ t_max·det`), so it may accept `t == t_max`, or even a t one
+//! rounding above it, or reject one a rounding below. Brute force's answer is then
+//! the result of its whole sequence of tests. So we keep every candidate within a
+//! narrow band above the closest t found ([`BAND`], 2⁻¹⁶ relative, ≈ 256 ulps; the
+//! kernel's slack is ≤ 3 ulps) and, when there is more than one, replay brute
+//! force's loop over just those, in scene order:
+//!
+//! ```text
+//! current = t_max
+//! for c in candidates sorted by (object, primitive):
+//!     if kernel(c, current) hits:  current = t_c,  winner = c
+//! ```
+//!
+//! Candidates outside the band cannot change the outcome: one farther away can never
+//! be accepted after a band candidate, and one accepted before a band candidate only
+//! leaves a `current` far above it, which it accepts as `t_max` would. Nodes and
+//! primitives are therefore culled at the top of the band, not at the closest t, and
+//! candidates are collected up to the top of the band above `t_max` too (brute
+//! force's `current` may climb a rounding above `t_max`); the replay also decides
+//! when the closest candidate lies that near `t_max`.
+//! Ties are rare (rays through edges and vertices), so the replay, and the vector
+//! that holds the extra candidates, cost nothing on most rays.
+
+use a1_casting::surface::PrimitiveHit;
+use a1_casting::triangle::{self, TriangleRay};
+use common::math::Vec3;
+use common::stats::RayStats;
+
+/// Relative width of the band of near-tied candidates (2⁻¹⁶).
+pub const BAND: f32 = 1.0 / (1 << 16) as f32;
+
+/// The top of the band above `t` (unchanged at +∞).
+#[inline(always)]
+#[must_use]
+pub fn band(t: f32) -> f32 {
+    t + t * BAND
+}
+
+/// How to ask a primitive's kernel again, with another `t_max`.
+#[derive(Clone, Copy, Debug)]
+pub enum Retest {
+    /// The kernel hits exactly when its t is below `t_max` (spheres, cones).
+    ByDistance,
+    /// A triangle, its vertices and the precomputed ray it was tested with.
+    Triangle([Vec3; 3], TriangleRay),
+}
+
+/// A candidate hit.
+#[derive(Clone, Copy, Debug)]
+pub struct Candidate {
+    /// The hit, as a1's `resolve` takes it.
+    pub hit: PrimitiveHit,
+    /// Position in brute force's scan (see [`crate::primitive::PrimId::order`]).
+    pub order: u64,
+    retest: Retest,
+}
+
+impl Candidate {
+    /// Whether brute force's test of this primitive with `t_max` hits.
+    #[inline]
+    fn hits_below(&self, t_max: f32) -> bool {
+        match &self.retest {
+            Retest::ByDistance => self.hit.t < t_max,
+            Retest::Triangle(p, ray) => triangle::intersect(*p, ray, t_max).is_some(),
+        }
+    }
+}
+
+/// The state of one ray's search: the caller's `t_max`, the closest candidate and
+/// those nearly tied with it, the distance beyond which nothing matters, and the
+/// ray's counters.
+pub struct Search<'a> {
+    t_max: f32,
+    closest: Option<Candidate>,
+    ties: Vec<Candidate>,
+    cull: f32,
+    /// The counters of this ray (its thread's).
+    pub stats: &'a mut RayStats,
+}
+
+impl<'a> Search<'a> {
+    /// A search for hits with 0 < t < `t_max`.
+    #[inline]
+    #[must_use]
+    pub fn new(t_max: f32, stats: &'a mut RayStats) -> Self {
+        Self { t_max, closest: None, ties: Vec::new(), cull: band(t_max), stats }
+    }
+
+    /// Nodes entered beyond this distance hold nothing that can change the result.
+    #[inline(always)]
+    #[must_use]
+    pub fn cull_distance(&self) -> f32 {
+        self.cull
+    }
+
+    /// The caller's `t_max` (what an any-hit query tests against).
+    #[inline(always)]
+    #[must_use]
+    pub fn t_max(&self) -> f32 {
+        self.t_max
+    }
+
+    /// Offers the primitive at scan position `order`: `kernel(t_max)` runs its
+    /// intersection test with the given bound; `retest` says how to run it again.
+    #[inline(always)]
+    pub fn offer(&mut self, order: u64, retest: impl FnOnce() -> Retest, kernel: impl Fn(f32) -> Option<PrimitiveHit>) {
+        let bound = match &self.closest {
+            None => band(self.t_max),
+            Some(c) => band(c.hit.t).min(band(self.t_max)),
+        };
+        let Some(hit) = kernel(bound) else { return };
+        let candidate = Candidate { hit, order, retest: retest() };
+        match self.closest {
+            Some(c) if c.hit.t <= hit.t => self.ties.push(candidate),
+            Some(c) => {
+                // A new closest: keep the old one and the ties still in its band.
+                let top = band(hit.t);
+                self.ties.retain(|x| x.hit.t <= top);
+                if c.hit.t <= top {
+                    self.ties.push(c);
+                }
+                self.closest = Some(candidate);
+                self.cull = top.min(band(self.t_max));
+            }
+            None => {
+                self.closest = Some(candidate);
+                self.cull = band(hit.t).min(band(self.t_max));
+            }
+        }
+    }
+
+    /// The hit brute force would return: the closest candidate, or, among nearly
+    /// tied ones, the winner of brute force's loop replayed in scene order.
+    #[must_use]
+    pub fn result(mut self) -> Option<Candidate> {
+        let closest = self.closest?;
+        // Alone and clearly below t_max, the closest candidate is the answer.
+        if self.ties.is_empty() && band(closest.hit.t) < self.t_max {
+            return Some(closest);
+        }
+        self.ties.push(closest);
+        self.ties.sort_unstable_by_key(|c| c.order);
+        let (mut current, mut winner) = (self.t_max, None);
+        for c in &self.ties {
+            if c.hits_below(current) {
+                current = c.hit.t;
+                winner = Some(*c);
+            }
+        }
+        winner
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use common::ray::Ray;
+
+    fn candidate(t: f32) -> impl Fn(f32) -> Option<PrimitiveHit> {
+        move |t_max| (t < t_max).then_some(PrimitiveHit { t, object: 0, primitive: 0, b: Vec3::ZERO })
+    }
+
+    /// The winner after offering `(order, t)` pairs in the given sequence.
+    fn winner(offers: &[(u64, f32)], t_max: f32) -> Option<u64> {
+        let mut stats = RayStats::default();
+        let mut s = Search::new(t_max, &mut stats);
+        for &(order, t) in offers {
+            s.offer(order, || Retest::ByDistance, candidate(t));
+        }
+        s.result().map(|c| c.order)
+    }
+
+    #[test]
+    fn equal_distances_go_to_the_first_in_scene_order_for_spheres() {
+        // Offered late-first, as a BVH may: the earlier one (order 1) still wins.
+        assert_eq!(winner(&[(5, 2.0), (1, 2.0)], f32::INFINITY), Some(1));
+        assert_eq!(winner(&[(1, 2.0), (5, 2.0)], f32::INFINITY), Some(1));
+        // Closer wins whatever the order, tied or not.
+        assert_eq!(winner(&[(1, 2.0), (5, 2.0), (9, 1.0)], f32::INFINITY), Some(9));
+        assert_eq!(winner(&[(9, 1.0), (1, 2.0), (5, 1.0)], f32::INFINITY), Some(5));
+        // t_max is respected.
+        assert_eq!(winner(&[(1, 1.0)], 1.0), None);
+    }
+
+    #[test]
+    fn triangle_ties_follow_the_kernel_in_either_order() {
+        // Two triangles sharing the edge x = 0.5 of a quad in the plane z = 0, and a
+        // ray through that edge: both hit at the same t. Whatever brute force picks,
+        // the search must pick it in both offer orders.
+        let left = [Vec3::new(0.0, 0.0, 0.0), Vec3::new(0.5, 0.0, 0.0), Vec3::new(0.5, 1.0, 0.0)];
+        let right = [Vec3::new(0.5, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.5, 1.0, 0.0)];
+        let ray = Ray::new(Vec3::new(0.5, 0.2, 1.0), -Vec3::Z);
+        let tr = TriangleRay::new(&ray);
+        let kernel = |p: [Vec3; 3], i: u32| {
+            move |t_max: f32| {
+                triangle::intersect(p, &tr, t_max).map(|h| PrimitiveHit { t: h.t, object: 0, primitive: i, b: h.b })
+            }
+        };
+        // Brute force: left (0) first with t_max = ∞, then right (1) with t_max = t_left.
+        let first = triangle::intersect(left, &tr, f32::INFINITY).unwrap();
+        let brute = if triangle::intersect(right, &tr, first.t).is_some() { 1 } else { 0 };
+        for offers in [[0, 1], [1, 0]] {
+            let mut stats = RayStats::default();
+            let mut s = Search::new(f32::INFINITY, &mut stats);
+            for i in offers {
+                let p = [left, right][i as usize];
+                s.offer(u64::from(i), || Retest::Triangle(p, tr), kernel(p, i));
+            }
+            assert_eq!(s.result().unwrap().hit.primitive, brute, "offered {offers:?}");
+        }
+    }
+}

@@ -1,0 +1,188 @@
+//! Four triangles at once: a SIMD prefilter in front of a1's watertight test.
+//!
+//! Most triangles a ray is tested against in a leaf are misses, and a1's watertight
+//! test rejects a miss after its first step: transform the three vertices into the
+//! ray's frame (translate by the origin, permute so the direction's largest axis is
+//! z, shear) and evaluate the edge functions
+//!
+//! ```text
+//! x = A[kx] − Sx·A[kz]      y = A[ky] − Sy·A[kz]      (A = vertex − origin)
+//! U = Cx·By − Cy·Bx         V = Ax·Cy − Ay·Cx         W = Bx·Ay − By·Ax
+//! ```
+//!
+//! rejecting when they have mixed signs and none is zero. A leaf stores its
+//! triangles four to a [`TriangleBlock`], coordinate by coordinate, so these steps
+//! run on four triangles in the four lanes of SSE registers. The lanes compute
+//! **the same floating-point operations as a1** (`a.dot(mx)` is `A[kx] − Sx·A[kz]`
+//! plus exact zeros, see a1's `TriangleRay`), so U, V and W are bit-identical to a1's
+//! (up to the sign of a zero, which neither test looks at) and the prefilter rejects
+//! exactly the triangles a1 rejects at that step. Every lane it keeps goes to a1's
+//! kernel, which decides the hit, its t and barycentrics, as brute force's does.
+
+use common::math::{Vec3, Vec4, max_abs_axis};
+use common::ray::Ray;
+
+/// Four triangles of a leaf, stored coordinate by coordinate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(16))]
+pub struct TriangleBlock {
+    /// `vertices[v][axis]` holds coordinate `axis` of vertex `v` of the four triangles.
+    pub vertices: [[Vec4; 3]; 3],
+    /// Lanes holding a triangle (bit per lane).
+    pub triangles: u32,
+    /// Lanes holding another primitive, which the prefilter always passes on.
+    pub others: u32,
+}
+
+impl TriangleBlock {
+    /// An empty block (no lanes in use).
+    pub const EMPTY: Self = Self { vertices: [[Vec4::ZERO; 3]; 3], triangles: 0, others: 0 };
+
+    /// Puts triangle `p` in `lane`.
+    pub fn set_triangle(&mut self, lane: usize, p: [Vec3; 3]) {
+        for (v, vertex) in p.iter().enumerate() {
+            for axis in 0..3 {
+                let mut a = self.vertices[v][axis].to_array();
+                a[lane] = vertex[axis];
+                self.vertices[v][axis] = Vec4::from_array(a);
+            }
+        }
+        self.triangles |= 1 << lane;
+    }
+
+    /// Marks `lane` as holding a primitive that is not a triangle.
+    pub fn set_other(&mut self, lane: usize) {
+        self.others |= 1 << lane;
+    }
+
+    /// The lanes whose primitive a1's kernel must still test: triangles the edge
+    /// functions do not reject, and every other primitive.
+    #[inline(always)]
+    #[must_use]
+    pub fn candidates(&self, ray: &BlockRay) -> u32 {
+        let [kx, ky, kz] = ray.axes;
+        // Vertices relative to the origin, permuted and sheared, as a1 does it.
+        let sheared = |v: &[Vec4; 3]| {
+            let z = v[kz] - ray.origin[kz];
+            (v[kx] - ray.origin[kx] - ray.sx * z, v[ky] - ray.origin[ky] - ray.sy * z)
+        };
+        let (ax, ay) = sheared(&self.vertices[0]);
+        let (bx, by) = sheared(&self.vertices[1]);
+        let (cx, cy) = sheared(&self.vertices[2]);
+        let u = cx * by - cy * bx;
+        let v = ax * cy - ay * cx;
+        let w = bx * ay - by * ax;
+        let zero = Vec4::ZERO;
+        let negative = u.cmplt(zero) | v.cmplt(zero) | w.cmplt(zero);
+        let positive = u.cmpgt(zero) | v.cmpgt(zero) | w.cmpgt(zero);
+        let some_zero = u.cmpeq(zero) | v.cmpeq(zero) | w.cmpeq(zero);
+        let rejected = (negative & positive).bitmask() & !some_zero.bitmask();
+        (self.triangles & !rejected) | self.others
+    }
+}
+
+/// What the prefilter needs of a ray: a1's permutation of the axes and shear, and
+/// the origin, each splatted over four lanes.
+#[derive(Clone, Copy, Debug)]
+pub struct BlockRay {
+    axes: [usize; 3],
+    sx: Vec4,
+    sy: Vec4,
+    origin: [Vec4; 3],
+}
+
+impl BlockRay {
+    /// The permutation and shear of a1's `TriangleRay::new`, computed the same way.
+    #[inline]
+    #[must_use]
+    pub fn new(ray: &Ray) -> Self {
+        let kz = max_abs_axis(ray.dir);
+        let mut kx = (kz + 1) % 3;
+        let mut ky = (kx + 1) % 3;
+        if ray.dir[kz] < 0.0 {
+            std::mem::swap(&mut kx, &mut ky);
+        }
+        let dz = ray.dir[kz];
+        let o = ray.origin;
+        Self {
+            axes: [kx, ky, kz],
+            sx: Vec4::splat(ray.dir[kx] / dz),
+            sy: Vec4::splat(ray.dir[ky] / dz),
+            origin: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use a1_casting::triangle::{TriangleRay, intersect};
+
+    struct Rng(u64);
+
+    impl Rng {
+        fn unit(&mut self) -> f32 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            (self.0 >> 40) as f32 / (1u64 << 24) as f32
+        }
+
+        fn vec(&mut self) -> Vec3 {
+            Vec3::new(self.unit(), self.unit(), self.unit()) * 2.0 - 1.0
+        }
+    }
+
+    /// The prefilter never drops a triangle a1 hits, and drops most it misses; on
+    /// random triangles, on shared edges and vertices (where U, V or W is 0), and for
+    /// axis-aligned rays with ±0 components.
+    #[test]
+    fn never_rejects_what_a1_accepts() {
+        let mut rng = Rng(0x1234_5678_9abc_def1);
+        let (mut a1_hits, mut misses, mut rejected_misses) = (0, 0, 0);
+        for case in 0..40_000 {
+            let scale = [1e-3, 1.0, 1e3][case % 3];
+            let tris: Vec<[Vec3; 3]> = (0..4).map(|_| [rng.vec(), rng.vec(), rng.vec()].map(|v| v * scale)).collect();
+            let target = match case % 4 {
+                0 => tris[0][0],
+                1 => tris[1][1] + rng.unit() * (tris[1][2] - tris[1][1]),
+                _ => rng.vec() * scale * 0.5,
+            };
+            let origin = rng.vec() * scale * 4.0;
+            let mut dir = target - origin;
+            if case % 7 == 0 {
+                let keep = case / 7 % 3;
+                for axis in 0..3 {
+                    if axis != keep {
+                        dir[axis] = if case % 2 == 0 { 0.0 } else { -0.0 };
+                    }
+                }
+            }
+            let ray = Ray::new(origin, dir);
+            let mut block = TriangleBlock::EMPTY;
+            for (lane, t) in tris.iter().enumerate() {
+                block.set_triangle(lane, *t);
+            }
+            let kept = block.candidates(&BlockRay::new(&ray));
+            let tr = TriangleRay::new(&ray);
+            for (lane, t) in tris.iter().enumerate() {
+                let hit = intersect(*t, &tr, f32::INFINITY).is_some();
+                let passed = kept & (1 << lane) != 0;
+                assert!(passed || !hit, "case {case}: lane {lane} rejected but a1 hits {t:?} with {ray:?}");
+                a1_hits += usize::from(hit);
+                misses += usize::from(!hit);
+                rejected_misses += usize::from(!hit && !passed);
+            }
+        }
+        assert!(a1_hits > 1000, "{a1_hits}");
+        assert!(rejected_misses * 10 > misses * 8, "{rejected_misses} of {misses} misses rejected");
+    }
+
+    #[test]
+    fn other_primitives_always_pass_and_empty_lanes_never() {
+        let mut block = TriangleBlock::EMPTY;
+        block.set_other(2);
+        let ray = Ray::new(Vec3::ZERO, Vec3::Z);
+        assert_eq!(block.candidates(&BlockRay::new(&ray)), 0b100);
+    }
+}

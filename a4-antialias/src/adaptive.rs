@@ -1,0 +1,185 @@
+//! The course's adaptive supersampling (assignment 4, Suffern's form).
+//!
+//! Rays go through the four corners of each pixel. Where the corner colours differ
+//! by more than a tolerance, the square is split into four: the five new points are
+//! the midpoints of its edges and its centre. A sub-square is split again the same
+//! way, at most `max_level` times (2 levels: at most a 5 × 5 grid per pixel). A
+//! square's colour is the mean of its corners if it was not split, else the mean of
+//! its four sub-squares' colours — the area-weighted average.
+//!
+//! Neighbouring pixels share corners and edge points, and **no image-plane point is
+//! traced twice**. All points of level L lie on the grid of spacing 2^−L pixels, so
+//! the image is sampled level by level: (1) trace every pixel corner; (2) decide
+//! which squares split and mark the points they need on the next grid; (3) trace the
+//! marked points that are not yet known; repeat. Each pass runs rows in parallel and
+//! each point's colour depends only on the point, so the result does not depend on
+//! the thread count.
+//!
+//! Two colours "differ" when some channel, clamped to [0, 1] (what a display shows),
+//! differs by more than the tolerance; a square splits when any two of its corners differ.
+
+use indicatif::ProgressBar;
+use rayon::prelude::*;
+
+use common::color::Rgb;
+use common::image::{Channel, Image};
+use common::render::{ImageSampler, SampledImage};
+use common::stats::RayStats;
+
+/// The adaptive supersampler.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Adaptive {
+    /// Largest per-channel difference of corner colours (in [0, 1] display units)
+    /// that leaves a square unsplit.
+    pub tolerance: f32,
+    /// Most times a square may be split (0: corners only).
+    pub max_level: u32,
+}
+
+/// The deepest refinement allowed: the finest grid is 2^level times finer than the
+/// pixels, and its points are stored densely ((2^L·W + 1)(2^L·H + 1) colours).
+pub const MAX_LEVEL: u32 = 4;
+
+/// Colours of image-plane points on the finest grid, and which are known.
+struct Grid {
+    width: usize,
+    colors: Vec<Rgb>,
+    traced: Vec<bool>,
+}
+
+impl Grid {
+    fn index(&self, x: usize, y: usize) -> usize {
+        y * self.width + x
+    }
+    fn color(&self, x: usize, y: usize) -> Rgb {
+        self.colors[self.index(x, y)]
+    }
+}
+
+fn differ(a: Rgb, b: Rgb, tolerance: f32) -> bool {
+    let clamp = |c: Rgb| c.clamp(Rgb::ZERO, Rgb::ONE);
+    (clamp(a) - clamp(b)).abs().max_element() > tolerance
+}
+
+impl Adaptive {
+    /// Whether the square with corners at finest-grid (x, y) and side `s` splits.
+    fn splits(&self, grid: &Grid, x: usize, y: usize, s: usize) -> bool {
+        let c = [grid.color(x, y), grid.color(x + s, y), grid.color(x, y + s), grid.color(x + s, y + s)];
+        (0..4).any(|i| (i + 1..4).any(|j| differ(c[i], c[j], self.tolerance)))
+    }
+
+    /// The colour of the square at finest-grid (x, y) with side `s`: its corners'
+    /// mean, or its four halves' mean where it split (their centre is then known).
+    fn square_color(&self, grid: &Grid, x: usize, y: usize, s: usize) -> Rgb {
+        let h = s / 2;
+        if s > 1 && grid.traced[grid.index(x + h, y + h)] {
+            (self.square_color(grid, x, y, h)
+                + self.square_color(grid, x + h, y, h)
+                + self.square_color(grid, x, y + h, h)
+                + self.square_color(grid, x + h, y + h, h))
+                * 0.25
+        } else {
+            (grid.color(x, y) + grid.color(x + s, y) + grid.color(x, y + s) + grid.color(x + s, y + s)) * 0.25
+        }
+    }
+}
+
+impl ImageSampler for Adaptive {
+    fn render_image<T>(&self, width: u32, height: u32, trace: &T, progress: &ProgressBar) -> SampledImage
+    where
+        T: Fn(f32, f32, &mut RayStats) -> Rgb + Sync,
+    {
+        let levels = self.max_level.min(MAX_LEVEL);
+        let scale = 1usize << levels; // finest-grid steps per pixel
+        let (w, h) = (width as usize, height as usize);
+        let (gw, gh) = (w * scale + 1, h * scale + 1);
+        let mut grid = Grid { width: gw, colors: vec![Rgb::ZERO; gw * gh], traced: vec![false; gw * gh] };
+        let mut wanted = vec![false; gw * gh];
+        // Level 0: every pixel corner.
+        for y in (0..gh).step_by(scale) {
+            for x in (0..gw).step_by(scale) {
+                wanted[y * gw + x] = true;
+            }
+        }
+        let mut stats = RayStats::default();
+        progress.set_length(u64::from(levels + 1) * gh as u64);
+        for level in 0..=levels {
+            stats += trace_wanted(&mut grid, &wanted, scale, trace, progress);
+            if level == levels {
+                break;
+            }
+            // Mark the five new points of every square of this level that splits.
+            let side = scale >> level;
+            let half = side / 2;
+            wanted.iter_mut().for_each(|w| *w = false);
+            for y in (0..gh - 1).step_by(side) {
+                for x in (0..gw - 1).step_by(side) {
+                    // A square of this level exists where its parent (level − 1) split.
+                    let exists = level == 0 || parent_split(&grid, x, y, side);
+                    if exists && self.splits(&grid, x, y, side) {
+                        for (dx, dy) in [(half, 0), (0, half), (side, half), (half, side), (half, half)] {
+                            wanted[(y + dy) * gw + x + dx] = true;
+                        }
+                    }
+                }
+            }
+        }
+        // Resolve each pixel from its squares, and count the points each pixel owns
+        // (a point belongs to the pixel whose half-open square [j−½, j+½) holds it).
+        let mut image = Image::new(width, height);
+        image.pixels_mut().par_chunks_mut(w).enumerate().for_each(|(k, row)| {
+            for (j, px) in row.iter_mut().enumerate() {
+                *px = self.square_color(&grid, j * scale, k * scale, scale);
+            }
+        });
+        let mut density = Channel::filled(width, height, 0.0);
+        for y in 0..gh {
+            for x in 0..gw {
+                if grid.traced[y * gw + x] {
+                    let (j, k) = ((x / scale).min(w - 1), (y / scale).min(h - 1));
+                    density.set(j as u32, k as u32, density.get(j as u32, k as u32) + 1.0);
+                }
+            }
+        }
+        SampledImage { image, stats, rays_per_pixel: density }
+    }
+}
+
+/// Whether the square of side `side` at (x, y) is a half of a square that split at
+/// the level above. A square's centre is a point of the next level that belongs to
+/// no other square, so it is traced exactly when that square split.
+fn parent_split(grid: &Grid, x: usize, y: usize, side: usize) -> bool {
+    let parent = side * 2;
+    let (px, py) = (x - x % parent, y - y % parent);
+    grid.traced[grid.index(px + side, py + side)]
+}
+
+/// Traces every wanted point that is not yet known, rows in parallel.
+fn trace_wanted<T>(grid: &mut Grid, wanted: &[bool], scale: usize, trace: &T, progress: &ProgressBar) -> RayStats
+where
+    T: Fn(f32, f32, &mut RayStats) -> Rgb + Sync,
+{
+    let width = grid.width;
+    let step = 1.0 / scale as f32;
+    grid.colors
+        .par_chunks_mut(width)
+        .zip(grid.traced.par_chunks_mut(width))
+        .zip(wanted.par_chunks(width))
+        .enumerate()
+        .map(|(y, ((colors, traced), wanted))| {
+            let mut stats = RayStats::default();
+            for x in 0..width {
+                if wanted[x] && !traced[x] {
+                    // Finest-grid point (x, y) is image-plane point (x/scale − ½, y/scale − ½).
+                    colors[x] = trace(x as f32 * step - 0.5, y as f32 * step - 0.5, &mut stats);
+                    traced[x] = true;
+                }
+            }
+            progress.inc(1);
+            stats
+        })
+        .reduce(RayStats::default, |mut a, b| {
+            a += b;
+            a
+        })
+}

@@ -1,0 +1,56 @@
+//! Supersampling: n samples per pixel from a [`SamplerKind`], spread over the
+//! filter's footprint [−r, r]² around the pixel centre and averaged with the
+//! filter's weights:
+//!
+//! ```text
+//! pixel(j, k) = Σᵢ f(dᵢ)·trace(j + dᵢ) / Σᵢ f(dᵢ),   dᵢ = (2uᵢ − 1)·r,  uᵢ ∈ [0, 1)²
+//! ```
+//!
+//! With the box filter (r = ½) the footprint is the pixel: the rectangle of half a
+//! pixel spacing around its centre (DESIGN §4). One regular sample lands exactly on
+//! the centre, which is a3's ray: that case gives a3's image bit for bit.
+
+use common::color::Rgb;
+use common::math::Vec2;
+use common::render::PixelSampler;
+
+use crate::filter::Filter;
+use crate::hash::pixel_seed;
+use crate::samplers::SamplerKind;
+
+/// A supersampling pixel sampler.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Supersampler {
+    /// Where the samples go.
+    pub kind: SamplerKind,
+    /// Samples per pixel (checked by [`SamplerKind::check`]).
+    pub spp: u32,
+    /// How they are weighted.
+    pub filter: Filter,
+}
+
+impl Supersampler {
+    /// The offset from the pixel centre of sample `i` of pixel (j, k), in pixels.
+    #[inline]
+    #[must_use]
+    pub fn offset(&self, j: u32, k: u32, i: u32) -> Vec2 {
+        let u = self.kind.sample(i, self.spp, pixel_seed(j, k));
+        (2.0 * u - Vec2::ONE) * self.filter.radius
+    }
+}
+
+impl PixelSampler for Supersampler {
+    fn sample_pixel<F: FnMut(f32, f32) -> Rgb>(&self, j: u32, k: u32, mut trace: F) -> Rgb {
+        let (mut sum, mut weights) = (Rgb::ZERO, 0.0f32);
+        for i in 0..self.spp {
+            let d = self.offset(j, k, i);
+            let w = self.filter.weight(d.x, d.y);
+            if w == 0.0 {
+                continue;
+            }
+            sum += w * trace(j as f32 + d.x, k as f32 + d.y);
+            weights += w;
+        }
+        if weights == 0.0 { Rgb::ZERO } else { sum / weights }
+    }
+}
