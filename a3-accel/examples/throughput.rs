@@ -13,7 +13,8 @@
 //! machine count less; wall time where that file is missing).
 //!
 //! The scene: the mesh alone, untransformed; the camera 2.5 bounding radii in front
-//! of it, 45° wide, 1024 × 1024 (the model covers about a quarter of the pixels).
+//! of it, 45° wide, 1024 × 1024 (the model covers about a quarter of the pixels),
+//! and once more from 1.3 radii ("close-up", where it fills most of the frame).
 //! Random rays start on a sphere of two bounding radii and aim at random points of
 //! the model's box; shadow rays go from random points of random triangles (offset
 //! by 10⁻⁴ radii along the normal) to a point light, with `t_max` = 1 at the light.
@@ -152,6 +153,12 @@ fn main() -> Result<(), String> {
             .step_by((w * h) as usize / count.min((w * h) as usize))
             .map(|i| camera.ray((i % w) as f32, (i / w) as f32))
             .collect();
+        // The same, closer (1.3 radii): the model fills most of the frame.
+        let close = Camera::new(CameraSpec { eye: center + Vec3::new(0.0, 0.0, 1.3 * radius), ..spec }, w, h)?;
+        let primary_close: Vec<Ray> = (0..w * h)
+            .step_by((w * h) as usize / count.min((w * h) as usize))
+            .map(|i| close.ray((i % w) as f32, (i / w) as f32))
+            .collect();
         // Random rays: from points around the model towards points inside its box.
         let random: Vec<Ray> = (0..count as u64)
             .map(|i| {
@@ -187,6 +194,8 @@ fn main() -> Result<(), String> {
         let only = std::env::var("ONLY").unwrap_or_default();
         if only.is_empty() || only == "primary" {
             report("primary", &measure(&primary, |r, s| bvh.intersect(r, f32::INFINITY, s).is_some()), "hit");
+            let m = measure(&primary_close, |r, s| bvh.intersect(r, f32::INFINITY, s).is_some());
+            report("close-up", &m, "hit");
         }
         if only.is_empty() || only == "random" {
             report("random", &measure(&random, |r, s| bvh.intersect(r, f32::INFINITY, s).is_some()), "hit");

@@ -14,16 +14,23 @@
 //!
 //! # Traversal
 //!
-//! Depth-first with a fixed-size stack of (node, entry distance). At a wide node the
-//! four child boxes are tested at once ([`Node4::hit`]); the children met are pushed
-//! far to near, so the nearest is visited first and its hit shrinks the distance
-//! beyond which the others are skipped when popped. An any-hit query ([`Bvh::occluded`],
-//! for shadow rays) stops at the first primitive that blocks the ray.
+//! Depth-first with a fixed-size stack of (node, entry distance), one per thread and
+//! reused from ray to ray. At a wide node the four child boxes are tested at once
+//! ([`Node4::hit`]); the ray goes on into the nearest child met and the others are
+//! pushed, to be skipped when popped if the ray has meanwhile found a hit nearer
+//! than where it would enter them. A leaf's triangles are tested four at a time by
+//! the SIMD prefilter of [`crate::triangle4`], and the survivors by a1's kernels
+//! through [`crate::closest`], which keeps the result exactly brute force's. An
+//! any-hit query ([`Bvh::occluded`], for shadow rays) stops at the first primitive
+//! that blocks the ray. All per-ray data (inverse direction, the triangle test's
+//! shear) is computed once per ray and space; the triangle part only once a leaf
+//! with triangles is reached.
 //!
 //! # Cost of a tiny scene
 //!
-//! A scene of at most `leaf_size` primitives is a single leaf: one box test, then its
-//! primitives — the same tests brute force does plus one.
+//! A scene of a handful of primitives is a single leaf (one box test, then its
+//! primitives) or a single wide node whose four boxes are tested at once: a node
+//! test beyond what brute force does, and usually fewer primitive tests.
 //!
 //! # Statistics
 //!

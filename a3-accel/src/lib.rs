@@ -81,19 +81,12 @@ pub fn render(
     if accel.kind == AccelKind::None {
         return Ok(StageOutput { output: a2_shading::render(scene, downsample, opts)?, seconds_build: 0.0 });
     }
-    let mut scene = a2_shading::normals::with_smooth_normals(scene);
-    if downsample > 1 {
-        let s = scene.to_mut();
-        s.settings.width *= downsample;
-        s.settings.height *= downsample;
-    }
+    let scene = a2_shading::prepare(scene, downsample);
     let start = Instant::now();
     let pipeline = pipeline(&scene, &accel.bvh)?;
     let seconds_build = start.elapsed().as_secs_f64();
     let mut output = pipeline.render(opts)?;
-    if downsample > 1 {
-        output.image = a2_shading::downsample::downsample(&output.image, downsample);
-    }
+    a2_shading::finish(&mut output, downsample);
     Ok(StageOutput { output, seconds_build })
 }
 

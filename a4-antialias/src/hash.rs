@@ -19,7 +19,9 @@ pub const fn hash(mut x: u32) -> u32 {
 #[inline]
 #[must_use]
 pub fn hash_all(values: &[u32]) -> u32 {
-    values.iter().fold(0x9e37_79b9, |h, &v| hash(h ^ v.wrapping_add(0x9e37_79b9).wrapping_add(h << 6).wrapping_add(h >> 2)))
+    values
+        .iter()
+        .fold(0x9e37_79b9, |h, &v| hash(h ^ v.wrapping_add(0x9e37_79b9).wrapping_add(h << 6).wrapping_add(h >> 2)))
 }
 
 /// The seed of pixel (j, k): the starting point of all its samples' hashes.

@@ -24,8 +24,8 @@ use std::time::Instant;
 use a3_accel::{AccelFlags, AccelKind, AccelOptions};
 use common::cli::{Stage, StageOutput};
 use common::render::{Aggregate, ImageSampler, Integrator, Pipeline, RenderOptions};
-use common::scene::summary::Feature;
 use common::scene::Scene;
+use common::scene::summary::Feature;
 
 use crate::adaptive::Adaptive;
 use crate::filter::{Filter, FilterKind};

@@ -227,7 +227,9 @@ mod tests {
     fn n_rooks_and_multi_jittered_have_one_sample_per_row_and_column() {
         // (Multi-jittered is n-rooks when its m × ⌈n/m⌉ grid has exactly n cells:
         // squares and n = m(m+1) such as 12.)
-        for (kind, counts) in [(SamplerKind::NRooks, [16u32, 25, 7, 64]), (SamplerKind::MultiJittered, [16, 25, 12, 64])] {
+        for (kind, counts) in
+            [(SamplerKind::NRooks, [16u32, 25, 7, 64]), (SamplerKind::MultiJittered, [16, 25, 12, 64])]
+        {
             for (seed, n) in counts.into_iter().enumerate() {
                 let seed = seed as u32;
                 let p = points(kind, n, seed);
@@ -237,7 +239,10 @@ mod tests {
                     cols[(q.x * n as f32) as usize] += 1;
                     rows[(q.y * n as f32) as usize] += 1;
                 }
-                assert!(rows.iter().all(|&c| c == 1) && cols.iter().all(|&c| c == 1), "{kind:?} n={n}: {rows:?} {cols:?}");
+                assert!(
+                    rows.iter().all(|&c| c == 1) && cols.iter().all(|&c| c == 1),
+                    "{kind:?} n={n}: {rows:?} {cols:?}"
+                );
             }
         }
         // Multi-jittered is jittered too: one per cell of the 4×4 grid.

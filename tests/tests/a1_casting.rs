@@ -38,7 +38,8 @@ fn assignment_1_layout_and_id_aov() {
         return;
     }
     let scene = load_at(&project_scene("a1-course.toml"), 128, 128);
-    let opts = RenderOptions { aovs: AovSet { id: true, depth: true, normal: true, density: true }, ..Default::default() };
+    let opts =
+        RenderOptions { aovs: AovSet { id: true, depth: true, normal: true, density: true }, ..Default::default() };
     let out = a1_casting::render(&scene, &opts).unwrap();
     let id = out.aovs.id.as_ref().unwrap();
     // Objects in scene order: 0 bunny, 1 sphere z=+1, 2 sphere z=−1.

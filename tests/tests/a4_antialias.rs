@@ -5,11 +5,11 @@
 use std::collections::HashSet;
 use std::sync::Mutex;
 
+use a4_antialias::Sampling;
 use a4_antialias::adaptive::Adaptive;
 use a4_antialias::filter::{Filter, FilterKind};
 use a4_antialias::samplers::SamplerKind;
 use a4_antialias::supersample::Supersampler;
-use a4_antialias::Sampling;
 use common::aov::AovSet;
 use common::color::Rgb;
 use common::render::{ImageSampler, RenderOptions};
@@ -110,7 +110,7 @@ fn adaptive_on_a_scene_counts_exactly_and_monotonically() {
         let density: f32 = out.aovs.density.as_ref().unwrap().pixels().iter().sum();
         assert_eq!(density as u64, rays, "density = rays at tolerance {tolerance}");
         assert!(rays >= last, "tolerance {tolerance}: {rays} rays < {last}");
-        assert!(rays >= 65 * 49 && rays <= 257 * 193, "{rays}");
+        assert!((65 * 49..=257 * 193).contains(&rays), "{rays}");
         last = rays;
     }
     assert!(last > 65 * 49 * 2, "tolerance 0 splits the edges at least");
@@ -144,7 +144,10 @@ fn filters_are_normalised() {
 #[test]
 fn supersampled_images_are_the_same_for_any_thread_count() {
     let scene = default_scene(48, 36);
-    for sampling in [uniform(SamplerKind::Sobol, 8, FilterKind::Mitchell), Sampling::Adaptive(Adaptive { tolerance: 0.02, max_level: 2 })] {
+    for sampling in [
+        uniform(SamplerKind::Sobol, 8, FilterKind::Mitchell),
+        Sampling::Adaptive(Adaptive { tolerance: 0.02, max_level: 2 }),
+    ] {
         let one = a4(&scene, sampling, &RenderOptions { threads: Some(1), ..Default::default() });
         let two = a4(&scene, sampling, &RenderOptions { threads: Some(2), ..Default::default() });
         assert_eq!(bits(&one.image), bits(&two.image), "{sampling:?}");

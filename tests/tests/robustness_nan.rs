@@ -377,7 +377,8 @@ fn t11_light_beyond_1e19() {
     let s = light::sample(&light, Vec3::ZERO).expect("the light is not at the point");
     assert!(s.irradiance.is_finite() && s.direction.is_finite(), "{s:?}");
     assert_eq!((s.direction, s.distance, s.irradiance), (Vec3::Z, 1e20, Rgb::ONE));
-    let quadratic = Light::Point { position: Vec3::new(0.0, 3e38, 3e38), color: Rgb::ONE, attenuation: Vec3::new(1.0, 0.0, 1.0) };
+    let quadratic =
+        Light::Point { position: Vec3::new(0.0, 3e38, 3e38), color: Rgb::ONE, attenuation: Vec3::new(1.0, 0.0, 1.0) };
     let s = light::sample(&quadratic, Vec3::ZERO).unwrap();
     assert!(s.irradiance.is_finite() && (s.direction.length() - 1.0).abs() < 1e-6, "{s:?}");
 }
