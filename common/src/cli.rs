@@ -91,7 +91,8 @@ enum Command {
 /// Flags of a render.
 #[derive(Args, Debug)]
 pub struct RenderArgs {
-    /// Scene file (TOML). Without one, the embedded default scene is rendered.
+    /// Scene file: .toml (native), .nff (Haines' SPD), or an .obj/.smf model alone.
+    /// Without one, the embedded default scene is rendered.
     pub scene: Option<PathBuf>,
     /// Output image; the extension picks the format: .png (sRGB 8-bit), .exr (linear float), .ppm (P6).
     #[arg(short, long, default_value = "render.png")]
@@ -102,7 +103,7 @@ pub struct RenderArgs {
     /// Render threads (default: all cores). The image is identical for any count.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
     pub threads: Option<u32>,
-    /// Also write AOVs as EXR beside the output, e.g. `depth,normal,id` → out.depth.exr, …
+    /// Also write AOVs as EXR beside the output: any of `depth,normal,id,density` → out.depth.exr, …
     #[arg(long, value_parser = AovSet::parse)]
     pub aov: Option<AovSet>,
     /// Print ray statistics after rendering.
