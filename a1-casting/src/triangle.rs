@@ -56,17 +56,42 @@ impl TriangleRay {
     #[inline]
     #[must_use]
     pub fn new(ray: &Ray) -> Self {
-        let kz = max_abs_axis(ray.dir);
+        let Shear { axes: [kx, ky, kz], sx, sy, sz } = Shear::of(ray.dir);
+        let e = |k: usize| Vec3::AXES[k];
+        let dz_abs = ray.dir[kz].abs();
+        Self { origin: ray.origin, mx: e(kx) - sx * e(kz), my: e(ky) - sy * e(kz), mz: sz * e(kz), dz_abs }
+    }
+}
+
+/// The permutation and shear that turn a direction into +z: the part of the
+/// watertight test that depends on the ray alone. Every kernel that must agree with
+/// this one bit for bit (a3's four-wide prefilter) takes it from here.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Shear {
+    /// (kx, ky, kz): kz is the direction's largest component.
+    pub axes: [usize; 3],
+    /// Sx = d[kx] / d[kz].
+    pub sx: f32,
+    /// Sy = d[ky] / d[kz].
+    pub sy: f32,
+    /// Sz = 1 / d[kz].
+    pub sz: f32,
+}
+
+impl Shear {
+    /// The shear of direction `dir`.
+    #[inline]
+    #[must_use]
+    pub fn of(dir: Vec3) -> Self {
+        let kz = max_abs_axis(dir);
         let mut kx = (kz + 1) % 3;
         let mut ky = (kx + 1) % 3;
         // Swapping x and y for a negative z keeps the winding, hence the sign of det.
-        if ray.dir[kz] < 0.0 {
+        if dir[kz] < 0.0 {
             std::mem::swap(&mut kx, &mut ky);
         }
-        let dz = ray.dir[kz];
-        let (sx, sy, sz) = (ray.dir[kx] / dz, ray.dir[ky] / dz, 1.0 / dz);
-        let e = |k: usize| Vec3::AXES[k];
-        Self { origin: ray.origin, mx: e(kx) - sx * e(kz), my: e(ky) - sy * e(kz), mz: sz * e(kz), dz_abs: dz.abs() }
+        let dz = dir[kz];
+        Self { axes: [kx, ky, kz], sx: dir[kx] / dz, sy: dir[ky] / dz, sz: 1.0 / dz }
     }
 }
 

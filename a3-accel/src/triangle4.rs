@@ -19,7 +19,8 @@
 //! exactly the triangles a1 rejects at that step. Every lane it keeps goes to a1's
 //! kernel, which decides the hit, its t and barycentrics, as brute force's does.
 
-use common::math::{Vec3, Vec4, max_abs_axis};
+use a1_casting::triangle::Shear;
+use common::math::{Vec3, Vec4};
 use common::ray::Ray;
 
 /// Four triangles of a leaf, stored coordinate by coordinate.
@@ -92,22 +93,16 @@ pub struct BlockRay {
 }
 
 impl BlockRay {
-    /// The permutation and shear of a1's `TriangleRay::new`, computed the same way.
+    /// The permutation and shear of a1's `TriangleRay::new` ([`Shear::of`]).
     #[inline]
     #[must_use]
     pub fn new(ray: &Ray) -> Self {
-        let kz = max_abs_axis(ray.dir);
-        let mut kx = (kz + 1) % 3;
-        let mut ky = (kx + 1) % 3;
-        if ray.dir[kz] < 0.0 {
-            std::mem::swap(&mut kx, &mut ky);
-        }
-        let dz = ray.dir[kz];
+        let shear = Shear::of(ray.dir);
         let o = ray.origin;
         Self {
-            axes: [kx, ky, kz],
-            sx: Vec4::splat(ray.dir[kx] / dz),
-            sy: Vec4::splat(ray.dir[ky] / dz),
+            axes: shear.axes,
+            sx: Vec4::splat(shear.sx),
+            sy: Vec4::splat(shear.sy),
             origin: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
         }
     }
