@@ -43,13 +43,7 @@ impl<'s> BruteForce<'s> {
                 }
                 Shape::Cone { base, base_radius, apex, apex_radius, capped } => {
                     stats.primitive_tests += 1;
-                    let cone = Cone {
-                        base: *base,
-                        base_radius: *base_radius,
-                        apex: *apex,
-                        apex_radius: *apex_radius,
-                        capped: *capped,
-                    };
+                    let cone = Cone::new(*base, *base_radius, *apex, *apex_radius, *capped);
                     if let Some((t, part)) = cone.intersect(&local, t_max) {
                         t_max = t;
                         closest = Some(PrimitiveHit { t, object: id, primitive: part as u32, b: Default::default() });

@@ -53,6 +53,13 @@ pub enum ConePart {
 }
 
 impl Cone {
+    /// The cone with these rims (the fields of a scene's `Shape::Cone`).
+    #[inline]
+    #[must_use]
+    pub const fn new(base: Vec3, base_radius: f32, apex: Vec3, apex_radius: f32, capped: bool) -> Self {
+        Self { base, base_radius, apex, apex_radius, capped }
+    }
+
     fn frame(&self) -> (Vec3, f32, f32) {
         let axis = self.apex - self.base;
         let h = axis.length();

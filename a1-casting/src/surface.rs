@@ -34,13 +34,7 @@ pub fn resolve(object: &Object, candidate: PrimitiveHit, ray: &Ray) -> Hit {
             (sp, sp.normal, object.material)
         }
         Shape::Cone { base, base_radius, apex, apex_radius, capped } => {
-            let cone = Cone {
-                base: *base,
-                base_radius: *base_radius,
-                apex: *apex,
-                apex_radius: *apex_radius,
-                capped: *capped,
-            };
+            let cone = Cone::new(*base, *base_radius, *apex, *apex_radius, *capped);
             let part = [ConePart::Side, ConePart::BaseCap, ConePart::ApexCap][candidate.primitive as usize];
             let sp = cone.surface(&local_ray, candidate.t, part);
             (sp, sp.normal, object.material)

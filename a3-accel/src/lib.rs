@@ -19,6 +19,8 @@ pub mod build;
 pub mod bvh;
 pub mod closest;
 pub mod primitive;
+#[cfg(test)]
+mod test_rng;
 pub mod triangle4;
 pub mod wide;
 

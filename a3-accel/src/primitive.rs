@@ -62,13 +62,9 @@ impl PrimId {
 pub fn shape_primitives(shape: &Shape) -> Vec<Primitive> {
     match shape {
         Shape::Sphere { center, radius } => vec![Primitive::Sphere(Sphere { center: *center, radius: *radius })],
-        Shape::Cone { base, base_radius, apex, apex_radius, capped } => vec![Primitive::Cone(Cone {
-            base: *base,
-            base_radius: *base_radius,
-            apex: *apex,
-            apex_radius: *apex_radius,
-            capped: *capped,
-        })],
+        Shape::Cone { base, base_radius, apex, apex_radius, capped } => {
+            vec![Primitive::Cone(Cone::new(*base, *base_radius, *apex, *apex_radius, *capped))]
+        }
         Shape::Triangle { vertices } => vec![Primitive::Triangle(*vertices)],
         Shape::Mesh(mesh) => mesh
             .triangles
@@ -118,23 +114,8 @@ fn cone_bounds(c: &Cone) -> Aabb {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_rng::Rng;
     use common::ray::Ray;
-
-    /// A tiny deterministic generator (xorshift), for sampling.
-    struct Rng(u64);
-
-    impl Rng {
-        fn unit(&mut self) -> f32 {
-            self.0 ^= self.0 << 13;
-            self.0 ^= self.0 >> 7;
-            self.0 ^= self.0 << 17;
-            (self.0 >> 40) as f32 / (1u64 << 24) as f32
-        }
-
-        fn vec(&mut self, scale: f32) -> Vec3 {
-            (Vec3::new(self.unit(), self.unit(), self.unit()) - 0.5) * 2.0 * scale
-        }
-    }
 
     /// Points of a primitive: on the surface, sampled.
     fn sample_surface(p: &Primitive, rng: &mut Rng) -> Vec3 {

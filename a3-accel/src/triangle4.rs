@@ -111,22 +111,8 @@ impl BlockRay {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_rng::Rng;
     use a1_casting::triangle::{TriangleRay, intersect};
-
-    struct Rng(u64);
-
-    impl Rng {
-        fn unit(&mut self) -> f32 {
-            self.0 ^= self.0 << 13;
-            self.0 ^= self.0 >> 7;
-            self.0 ^= self.0 << 17;
-            (self.0 >> 40) as f32 / (1u64 << 24) as f32
-        }
-
-        fn vec(&mut self) -> Vec3 {
-            Vec3::new(self.unit(), self.unit(), self.unit()) * 2.0 - 1.0
-        }
-    }
 
     /// The prefilter never drops a triangle a1 hits, and drops most it misses; on
     /// random triangles, on shared edges and vertices (where U, V or W is 0), and for
@@ -137,13 +123,14 @@ mod tests {
         let (mut a1_hits, mut misses, mut rejected_misses) = (0, 0, 0);
         for case in 0..40_000 {
             let scale = [1e-3, 1.0, 1e3][case % 3];
-            let tris: Vec<[Vec3; 3]> = (0..4).map(|_| [rng.vec(), rng.vec(), rng.vec()].map(|v| v * scale)).collect();
+            let tris: Vec<[Vec3; 3]> =
+                (0..4).map(|_| [rng.vec(1.0), rng.vec(1.0), rng.vec(1.0)].map(|v| v * scale)).collect();
             let target = match case % 4 {
                 0 => tris[0][0],
                 1 => tris[1][1] + rng.unit() * (tris[1][2] - tris[1][1]),
-                _ => rng.vec() * scale * 0.5,
+                _ => rng.vec(1.0) * scale * 0.5,
             };
-            let origin = rng.vec() * scale * 4.0;
+            let origin = rng.vec(1.0) * scale * 4.0;
             let mut dir = target - origin;
             if case % 7 == 0 {
                 let keep = case / 7 % 3;
