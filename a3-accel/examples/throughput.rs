@@ -16,12 +16,15 @@
 //! of it, 45° wide, 1024 × 1024 (the model covers about a quarter of the pixels),
 //! and once more from 1.3 radii ("close-up", where it fills most of the frame).
 //! Random rays start on a sphere of two bounding radii and aim at random points of
-//! the model's box; shadow rays go from random points of random triangles (offset
-//! by 10⁻⁴ radii along the normal) to a point light, with `t_max` = 1 at the light.
+//! the model's box. Shadow rays go to a point light, with `t_max` = 1 at the light,
+//! from two kinds of origins: the close-up's primary hits in pixel order, as a5
+//! will cast them ("shadow", coherent), and random points of random triangles
+//! ("shadow-rnd", incoherent); both start 10⁻⁴ radii off the surface along the
+//! normal (a fixed offset: this measures traversal, not a5's robust spawning).
 //!
 //! Environment knobs, for profiling: `LEAF=1,4` (leaf sizes, default 1,2,4,8),
 //! `RAYS=20000` (rays per kind), `ONE_PASS=1` (a single pass instead of a second),
-//! `ONLY=primary|random|shadow`.
+//! `ONLY=primary|random|shadow|shadow-rnd`.
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -92,7 +95,7 @@ fn measure(rays: &[Ray], mut f: impl FnMut(&Ray, &mut RayStats) -> bool) -> Meas
 
 fn report(kind: &str, m: &Measured, hit_word: &str) {
     println!(
-        "  {kind:<8} {:6.2} Mrays/s  ({:4.1}% {hit_word}; {:5.1} nodes, {:5.1} primitive tests per ray)",
+        "  {kind:<10} {:6.2} Mrays/s  ({:4.1}% {hit_word}; {:5.1} nodes, {:5.1} primitive tests per ray)",
         m.mrays,
         100.0 * m.hit_fraction,
         m.nodes_per_ray,
@@ -167,9 +170,21 @@ fn main() -> Result<(), String> {
                 Ray::new(o, (target - o).normalize())
             })
             .collect();
-        // Shadow rays: from random points on random triangles towards a light.
+        // Shadow rays towards a light: from the close-up's hits, in pixel order...
         let light = center + Vec3::new(1.0, 2.0, 1.5) * radius * 2.0;
-        let shadow: Vec<Ray> = (0..count as u64)
+        let to_light = |p: Vec3, n: Vec3| {
+            let n = if n.dot(light - p) < 0.0 { -n } else { n };
+            let origin = p + n * (1e-4 * radius);
+            Ray::new(origin, light - origin)
+        };
+        let mut stats = RayStats::default();
+        let shadow: Vec<Ray> = primary_close
+            .iter()
+            .filter_map(|r| bvh.intersect(r, f32::INFINITY, &mut stats))
+            .map(|hit| to_light(hit.point, hit.geometric_normal))
+            .collect();
+        // ... and from random points on random triangles.
+        let shadow_random: Vec<Ray> = (0..count as u64)
             .map(|i| {
                 let t = mesh.triangles[(hash01(3 * i) * triangles as f32) as usize % triangles];
                 let [a, b, c] = t.map(|v| mesh.positions[v as usize]);
@@ -177,11 +192,7 @@ fn main() -> Result<(), String> {
                 if u + v > 1.0 {
                     (u, v) = (1.0 - u, 1.0 - v);
                 }
-                let p = a + u * (b - a) + v * (c - a);
-                let n = (b - a).cross(c - a).normalize_or(Vec3::Y);
-                let n = if n.dot(light - p) < 0.0 { -n } else { n };
-                let origin = p + n * (1e-4 * radius);
-                Ray::new(origin, light - origin)
+                to_light(a + u * (b - a) + v * (c - a), (b - a).cross(c - a).normalize_or(Vec3::Y))
             })
             .collect();
 
@@ -202,6 +213,9 @@ fn main() -> Result<(), String> {
         }
         if only.is_empty() || only == "shadow" {
             report("shadow", &measure(&shadow, |r, s| bvh.occluded(r, 1.0, s)), "blocked");
+        }
+        if only.is_empty() || only == "shadow-rnd" {
+            report("shadow-rnd", &measure(&shadow_random, |r, s| bvh.occluded(r, 1.0, s)), "blocked");
         }
     }
     Ok(())

@@ -160,7 +160,7 @@ fn build_range(items: &mut [Item], first: u32, depth: usize, leaf_size: usize) -
             None if n <= leaf_size => return leaf(),
             None => n / 2,
             Some(split) => {
-                if n <= leaf_size && n as f32 <= split.cost {
+                if n <= leaf_size && block_cost(n as u32) <= split.cost {
                     return leaf();
                 }
                 let m = partition(items, |it| bin_of(it.centroid, &centroids, split.axis) <= split.bin);
@@ -183,6 +183,15 @@ fn build_range(items: &mut [Item], first: u32, depth: usize, leaf_size: usize) -
     nodes.extend(l);
     nodes.extend(r);
     nodes
+}
+
+/// The cost of testing `n` primitives, as the leaves test them: four at a time
+/// (see [`crate::triangle4`]), so 1 to 4 primitives cost the same as 4. Counting
+/// whole blocks makes the SAH prefer leaves that fill their blocks, which saves
+/// both tests and the memory of padded lanes.
+#[inline]
+fn block_cost(n: u32) -> f32 {
+    (n.div_ceil(4) * 4) as f32
 }
 
 /// The cheapest binned split plane.
@@ -227,7 +236,7 @@ fn best_sah_split(items: &[Item], bounds: &Aabb, centroids: &Aabb) -> Option<Spl
         for k in (1..BINS).rev() {
             b = b.union(boxes[k]);
             c += counts[k];
-            right_cost[k] = b.surface_area() * c as f32;
+            right_cost[k] = b.surface_area() * block_cost(c);
         }
         // Sweep from the left, combining.
         let (mut b, mut c) = (Aabb::EMPTY, 0u32);
@@ -237,7 +246,7 @@ fn best_sah_split(items: &[Item], bounds: &Aabb, centroids: &Aabb) -> Option<Spl
             if c == 0 || c as usize == items.len() {
                 continue;
             }
-            let sah = b.surface_area() * c as f32 + right_cost[k + 1];
+            let sah = b.surface_area() * block_cost(c) + right_cost[k + 1];
             // A flat or infinite parent has no useful area ratio: count primitives.
             let cost = if parent_area > 0.0 && parent_area.is_finite() {
                 TRAVERSAL_COST + sah / parent_area

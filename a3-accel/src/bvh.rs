@@ -46,6 +46,8 @@ use std::mem::size_of;
 use std::sync::Arc;
 
 use a1_casting::brute_force::BruteForce;
+use a1_casting::cone::Cone;
+use a1_casting::sphere::Sphere;
 use a1_casting::surface::{PrimitiveHit, resolve};
 use a1_casting::triangle::{self, TriangleRay};
 use common::glam::BVec4A;
@@ -59,8 +61,8 @@ use common::transform::Transform;
 use crate::aabb::{Aabb, SlabRay};
 use crate::build::{self, MAX_DEPTH};
 use crate::closest::{Retest, Search};
-use crate::primitive::{PrimId, Primitive, shape_primitives};
-use crate::triangle4::{BlockRay, TriangleBlock};
+use crate::primitive::{PrimId, Primitive, Slot, shape_primitives};
+use crate::triangle4::{BlockLanes, BlockRay, TriangleBlock};
 use crate::wide::{ChildRef, Node4, WideRay, collapse};
 
 /// How the BVH is built.
@@ -78,16 +80,21 @@ impl Default for BvhOptions {
 
 /// One BVH over primitives in one space (the world, or an object's own).
 ///
-/// Each leaf's primitives start at a multiple of four in `primitives` (padded with
-/// [`Primitive::Empty`]), so that leaf slot `i` is lane `i % 4` of block `i / 4`.
+/// Each leaf's primitives start at a multiple of four in `slots` (padded with
+/// [`Slot::Empty`]), so that leaf slot `i` is lane `i % 4` of block `i / 4`. A
+/// triangle is stored once, in its block; a slot costs 16 bytes (its [`Slot`] and
+/// [`PrimId`]) plus its lane of the block (36).
 #[derive(Clone, Debug, Default)]
 pub struct Tree {
     nodes: Vec<Node4>,
     root: ChildRef,
     bounds: Aabb,
-    primitives: Vec<Primitive>,
+    slots: Vec<Slot>,
     ids: Vec<PrimId>,
     blocks: Vec<TriangleBlock>,
+    lanes: Vec<BlockLanes>,
+    spheres: Vec<Sphere>,
+    cones: Vec<Cone>,
     count: usize,
 }
 
@@ -127,13 +134,40 @@ impl Tree {
         };
         // Lay the leaves out block by block, in the order the nodes name them.
         let mut place = |leaf: &mut ChildRef| {
-            let first = tree.primitives.len();
+            let first = tree.slots.len();
             for &i in &binary.order[leaf.index as usize..(leaf.index + leaf.count) as usize] {
-                tree.primitives.push(items[i as usize].0);
-                tree.ids.push(items[i as usize].1);
+                let (primitive, id, _) = items[i as usize];
+                let (block, lane) = (tree.slots.len() / 4, tree.slots.len() % 4);
+                if lane == 0 {
+                    tree.blocks.push(TriangleBlock::EMPTY);
+                    tree.lanes.push(BlockLanes::default());
+                }
+                let slot = match primitive {
+                    Primitive::Triangle(v) => {
+                        tree.blocks[block].set_triangle(lane, v);
+                        Slot::Triangle
+                    }
+                    Primitive::Sphere(s) => {
+                        tree.spheres.push(s);
+                        Slot::Sphere(tree.spheres.len() as u32 - 1)
+                    }
+                    Primitive::Cone(c) => {
+                        tree.cones.push(c);
+                        Slot::Cone(tree.cones.len() as u32 - 1)
+                    }
+                    Primitive::Instance(k) => Slot::Instance(k),
+                    Primitive::Empty => Slot::Empty,
+                };
+                match slot {
+                    Slot::Triangle => tree.lanes[block].triangles |= 1 << lane,
+                    Slot::Empty => {}
+                    _ => tree.lanes[block].others |= 1 << lane,
+                }
+                tree.slots.push(slot);
+                tree.ids.push(id);
             }
-            while tree.primitives.len() % 4 != 0 {
-                tree.primitives.push(Primitive::Empty);
+            while tree.slots.len() % 4 != 0 {
+                tree.slots.push(Slot::Empty);
                 tree.ids.push(PrimId::default());
             }
             leaf.index = first as u32;
@@ -146,21 +180,6 @@ impl Tree {
                 place(child);
             }
         }
-        tree.blocks = tree
-            .primitives
-            .chunks(4)
-            .map(|chunk| {
-                let mut block = TriangleBlock::EMPTY;
-                for (lane, p) in chunk.iter().enumerate() {
-                    match p {
-                        Primitive::Triangle(v) => block.set_triangle(lane, *v),
-                        Primitive::Empty => {}
-                        _ => block.set_other(lane),
-                    }
-                }
-                block
-            })
-            .collect();
         tree.nodes = nodes;
         tree.root = root;
         tree
@@ -190,13 +209,14 @@ impl Tree {
         self.nodes.len()
     }
 
-    /// Bytes of the tree's own arrays (nodes, primitives, ids).
+    /// Bytes of the tree's own arrays (nodes, slots, ids, blocks, spheres, cones).
     #[must_use]
     pub fn memory_bytes(&self) -> usize {
         self.nodes.len() * size_of::<Node4>()
-            + self.primitives.len() * size_of::<Primitive>()
-            + self.ids.len() * size_of::<PrimId>()
-            + self.blocks.len() * size_of::<TriangleBlock>()
+            + self.slots.len() * (size_of::<Slot>() + size_of::<PrimId>())
+            + self.blocks.len() * (size_of::<TriangleBlock>() + size_of::<BlockLanes>())
+            + self.spheres.len() * size_of::<Sphere>()
+            + self.cones.len() * size_of::<Cone>()
     }
 }
 
@@ -395,28 +415,33 @@ impl<'s> Bvh<'s> {
                 search.stats.nodes_visited += 1;
                 let n = &tree.nodes[node.index as usize];
                 let (met, t) = n.hit(&ray.wide, search.cull_distance());
-                if !met.any() {
-                    break;
-                }
-                (top, node) = push_by_distance(stack, top, met, t, &n.children);
+                (top, node) = match next_children(stack, top, met, t, &n.children) {
+                    Some(next) => next,
+                    None => break,
+                };
             }
             if node.is_leaf() {
                 // Block by block: the prefilter names the lanes a1's kernels must test.
                 let first_block = node.index as usize / 4;
                 let blocks = first_block..first_block + (node.count as usize).div_ceil(4);
-                for (b, block) in tree.blocks[blocks].iter().enumerate() {
-                    let mut lanes = if block.triangles == 0 {
-                        block.others
+                for (b, (block, &used)) in tree.blocks[blocks.clone()].iter().zip(&tree.lanes[blocks]).enumerate() {
+                    let mut lanes = if used.triangles == 0 {
+                        u32::from(used.others)
                     } else {
-                        search.stats.primitive_tests += u64::from(BEFORE[block.triangles as usize & 15][4]);
-                        block.candidates(&ray.prepare_triangles().1)
+                        search.stats.primitive_tests += u64::from(BEFORE[usize::from(used.triangles & 15)][4]);
+                        block.candidates(&ray.prepare_triangles().1, used)
                     };
                     while lanes != 0 {
-                        let i = (first_block + b) * 4 + lanes.trailing_zeros() as usize;
+                        let lane = lanes.trailing_zeros() as usize;
                         lanes &= lanes - 1;
+                        let i = (first_block + b) * 4 + lane;
                         let id = tree.ids[i];
                         let id = PrimId { object: object.unwrap_or(id.object), index: id.index };
-                        if self.test_primitive::<ANY>(&tree.primitives[i], id, ray, search, stack, top) && ANY {
+                        let hit = match tree.slots[i] {
+                            Slot::Triangle => self.test_triangle::<ANY>(block.triangle(lane), id, ray, search),
+                            slot => self.test_other::<ANY>(tree, slot, id, ray, search, stack, top),
+                        };
+                        if hit && ANY {
                             return true;
                         }
                     }
@@ -426,32 +451,53 @@ impl<'s> Bvh<'s> {
         false
     }
 
-    /// Tests one primitive; returns true when it blocks the ray (any-hit) or was hit.
+    /// Tests one triangle with a1's watertight kernel; returns true when it blocks
+    /// the ray (any-hit). Counted by the leaf loop with its block, whose prefilter
+    /// prepared the ray.
     #[inline(always)]
-    fn test_primitive<const ANY: bool>(
+    fn test_triangle<const ANY: bool>(
         &self,
-        primitive: &Primitive,
+        p: [Vec3; 3],
+        id: PrimId,
+        ray: &LocalRay,
+        search: &mut Search<'_>,
+    ) -> bool {
+        let Some((tr, _)) = &ray.triangle else { return false };
+        if ANY {
+            return triangle::intersect(p, tr, search.t_max()).is_some();
+        }
+        search.offer(
+            id.order(),
+            || Retest::Triangle(p, *tr),
+            |t_max| {
+                triangle::intersect(p, tr, t_max).map(|h| PrimitiveHit {
+                    t: h.t,
+                    object: id.object,
+                    primitive: id.index,
+                    b: h.b,
+                })
+            },
+        );
+        false
+    }
+
+    /// Tests a primitive that is not a triangle; returns true when it blocks the ray
+    /// (any-hit) or an any-hit query below it (in an instance) found its hit.
+    #[allow(clippy::too_many_arguments)]
+    fn test_other<const ANY: bool>(
+        &self,
+        tree: &Tree,
+        slot: Slot,
         id: PrimId,
         ray: &mut LocalRay,
         search: &mut Search<'_>,
         stack: &mut Stack,
         top: usize,
     ) -> bool {
-        let hit = |t: f32, primitive: u32, b: Vec3| PrimitiveHit { t, object: id.object, primitive, b };
-        match primitive {
-            Primitive::Triangle(p) => {
-                // Counted by the leaf loop with its block. Prepared by the leaf loop, which ran the prefilter.
-                let Some((tr, _)) = &ray.triangle else { return false };
-                if ANY {
-                    return triangle::intersect(*p, tr, search.t_max()).is_some();
-                }
-                search.offer(
-                    id.order(),
-                    || Retest::Triangle(*p, *tr),
-                    |t_max| triangle::intersect(*p, tr, t_max).map(|h| hit(h.t, id.index, h.b)),
-                );
-            }
-            Primitive::Sphere(s) => {
+        let hit = |t: f32, primitive: u32| PrimitiveHit { t, object: id.object, primitive, b: Vec3::ZERO };
+        match slot {
+            Slot::Sphere(k) => {
+                let Some(s) = tree.spheres.get(k as usize) else { return false };
                 search.stats.primitive_tests += 1;
                 if ANY {
                     return s.intersect(&ray.ray, search.t_max()).is_some();
@@ -459,10 +505,11 @@ impl<'s> Bvh<'s> {
                 search.offer(
                     id.order(),
                     || Retest::ByDistance,
-                    |t_max| s.intersect(&ray.ray, t_max).map(|t| hit(t, id.index, Vec3::ZERO)),
+                    |t_max| s.intersect(&ray.ray, t_max).map(|t| hit(t, id.index)),
                 );
             }
-            Primitive::Cone(c) => {
+            Slot::Cone(k) => {
+                let Some(c) = tree.cones.get(k as usize) else { return false };
                 search.stats.primitive_tests += 1;
                 if ANY {
                     return c.intersect(&ray.ray, search.t_max()).is_some();
@@ -470,17 +517,17 @@ impl<'s> Bvh<'s> {
                 search.offer(
                     id.order(),
                     || Retest::ByDistance,
-                    |t_max| c.intersect(&ray.ray, t_max).map(|(t, part)| hit(t, part as u32, Vec3::ZERO)),
+                    |t_max| c.intersect(&ray.ray, t_max).map(|(t, part)| hit(t, part as u32)),
                 );
             }
-            Primitive::Instance(i) => {
-                let Some(inst) = self.instances.get(*i as usize) else { return false };
+            Slot::Instance(i) => {
+                let Some(inst) = self.instances.get(i as usize) else { return false };
                 let Some(tree) = self.object_trees.get(inst.tree as usize) else { return false };
                 // Into object space exactly as brute force does it.
                 let local = inst.transform.as_ref().map_or(ray.ray, |t| t.ray_to_object(&ray.ray));
                 return self.traverse::<ANY>(tree, &mut LocalRay::new(local), Some(inst.object), search, stack, top);
             }
-            Primitive::Empty => {}
+            Slot::Triangle | Slot::Empty => {}
         }
         false
     }
@@ -503,13 +550,45 @@ const BEFORE: [[u8; 5]; 16] = {
     table
 };
 
+/// Where the ray goes from a node whose children `met` it (entry distances `t`):
+/// `None` when it meets none, else the nearest child and the new top of the stack,
+/// with the others pushed. One child met (the most common case deep in the tree)
+/// needs no stack; two are ordered by one comparison; three or four go through
+/// [`push_by_distance`].
+#[inline(always)]
+fn next_children(
+    stack: &mut Stack,
+    top: usize,
+    met: BVec4A,
+    t: Vec4,
+    children: &[ChildRef; 4],
+) -> Option<(usize, ChildRef)> {
+    let mask = met.bitmask() & 15;
+    if mask == 0 {
+        return None;
+    }
+    let first = mask.trailing_zeros() as usize & 3;
+    let rest = mask & (mask - 1);
+    if rest == 0 {
+        return Some((top, children[first]));
+    }
+    if rest & (rest - 1) == 0 {
+        let second = rest.trailing_zeros() as usize & 3;
+        let td = t.to_array();
+        let (near, far) = if td[second] < td[first] { (second, first) } else { (first, second) };
+        stack[top & STACK_MASK] = (children[far], td[far]);
+        return Some((top + 1, children[near]));
+    }
+    Some(push_by_distance(stack, top, met, t, children))
+}
+
 /// Of the children met (`met`, with entry distances `t`), returns the nearest and
-/// pushes the others above `top`; returns the new top too. Without branches, which a
-/// CPU could not predict here: the nearest is found by a SIMD minimum, and child i
-/// of the others goes to slot `top + (others before i)` — a child not pushed lands
-/// on the slot of the next one, which overwrites it, or just past the new top. The
-/// others are not sorted: by the time they are popped the nearest child's hit is
-/// usually known, and they are culled by their entry distance.
+/// pushes the others above `top`; returns the new top too. Without branches: the
+/// nearest is found by a SIMD minimum, and child i of the others goes to slot
+/// `top + (others before i)` — a child not pushed lands on the slot of the next
+/// one, which overwrites it, or just past the new top. The others are not sorted:
+/// by the time they are popped the nearest child's hit is usually known, and they
+/// are culled by their entry distance.
 #[inline(always)]
 fn push_by_distance(
     stack: &mut Stack,

@@ -8,9 +8,10 @@
 //! tests them — the BVH needs that order to break ties the way brute force does
 //! (see [`crate::closest`]).
 //!
-//! The geometry is *copied* into the primitive, in leaf order: a leaf's triangles
+//! The geometry is *copied* into the tree, in leaf order: a leaf's triangles
 //! then sit next to each other in memory instead of being gathered through index
-//! arrays. An object with a transform (or a mesh shared by several objects) is not
+//! arrays. A [`Primitive`] is what the build sorts; a [`Slot`] is what a leaf keeps
+//! of it (triangles are stored once, in the SIMD blocks the leaf is tested with). An object with a transform (or a mesh shared by several objects) is not
 //! flattened into the world-space list; it becomes one [`Primitive::Instance`] there,
 //! pointing at its own object-space BVH (see [`crate::bvh`]).
 
@@ -35,6 +36,25 @@ pub enum Primitive {
     /// Nothing: pads a leaf to a whole number of blocks of four (see
     /// [`crate::triangle4`]); never hit.
     Empty,
+}
+
+/// What a leaf slot holds, as the tree stores it (8 bytes): the kind of primitive
+/// and where its geometry is. A triangle's vertices are in the leaf's
+/// [`crate::triangle4::TriangleBlock`], in the slot's lane, and nowhere else; a
+/// sphere's or cone's in the tree's own list of them, an instance's in the BVH's.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Slot {
+    /// Padding (see [`Primitive::Empty`]).
+    #[default]
+    Empty,
+    /// The triangle in this slot's lane of its block.
+    Triangle,
+    /// A sphere: an index into the tree's spheres.
+    Sphere(u32),
+    /// A cone: an index into the tree's cones.
+    Cone(u32),
+    /// An instance: an index into the BVH's instances.
+    Instance(u32),
 }
 
 /// Where a primitive came from: brute force tests objects in scene order and a

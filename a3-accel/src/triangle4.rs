@@ -23,21 +23,28 @@ use a1_casting::triangle::Shear;
 use common::math::{Vec3, Vec4};
 use common::ray::Ray;
 
-/// Four triangles of a leaf, stored coordinate by coordinate.
+/// Four triangles of a leaf, stored coordinate by coordinate: the only copy of a
+/// leaf's triangles (a1's kernel reads its triangle back with [`TriangleBlock::triangle`]).
+/// 144 bytes, no padding: which lanes are in use is kept apart, in [`BlockLanes`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C, align(16))]
 pub struct TriangleBlock {
     /// `vertices[v][axis]` holds coordinate `axis` of vertex `v` of the four triangles.
     pub vertices: [[Vec4; 3]; 3],
-    /// Lanes holding a triangle (bit per lane).
-    pub triangles: u32,
+}
+
+/// What the four lanes of a block hold, one bit per lane.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct BlockLanes {
+    /// Lanes holding a triangle.
+    pub triangles: u8,
     /// Lanes holding another primitive, which the prefilter always passes on.
-    pub others: u32,
+    pub others: u8,
 }
 
 impl TriangleBlock {
     /// An empty block (no lanes in use).
-    pub const EMPTY: Self = Self { vertices: [[Vec4::ZERO; 3]; 3], triangles: 0, others: 0 };
+    pub const EMPTY: Self = Self { vertices: [[Vec4::ZERO; 3]; 3] };
 
     /// Puts triangle `p` in `lane`.
     pub fn set_triangle(&mut self, lane: usize, p: [Vec3; 3]) {
@@ -48,19 +55,21 @@ impl TriangleBlock {
                 self.vertices[v][axis] = Vec4::from_array(a);
             }
         }
-        self.triangles |= 1 << lane;
     }
 
-    /// Marks `lane` as holding a primitive that is not a triangle.
-    pub fn set_other(&mut self, lane: usize) {
-        self.others |= 1 << lane;
+    /// The triangle in `lane`, exactly as it was stored.
+    #[inline(always)]
+    #[must_use]
+    pub fn triangle(&self, lane: usize) -> [Vec3; 3] {
+        let lane = lane & 3;
+        self.vertices.map(|v| Vec3::new(v[0][lane], v[1][lane], v[2][lane]))
     }
 
     /// The lanes whose primitive a1's kernel must still test: triangles the edge
     /// functions do not reject, and every other primitive.
     #[inline(always)]
     #[must_use]
-    pub fn candidates(&self, ray: &BlockRay) -> u32 {
+    pub fn candidates(&self, ray: &BlockRay, lanes: BlockLanes) -> u32 {
         let [kx, ky, kz] = ray.axes;
         // Vertices relative to the origin, permuted and sheared, as a1 does it.
         let sheared = |v: &[Vec4; 3]| {
@@ -78,7 +87,7 @@ impl TriangleBlock {
         let positive = u.cmpgt(zero) | v.cmpgt(zero) | w.cmpgt(zero);
         let some_zero = u.cmpeq(zero) | v.cmpeq(zero) | w.cmpeq(zero);
         let rejected = (negative & positive).bitmask() & !some_zero.bitmask();
-        (self.triangles & !rejected) | self.others
+        (u32::from(lanes.triangles) & !rejected) | u32::from(lanes.others)
     }
 }
 
@@ -144,8 +153,9 @@ mod tests {
             let mut block = TriangleBlock::EMPTY;
             for (lane, t) in tris.iter().enumerate() {
                 block.set_triangle(lane, *t);
+                assert_eq!(block.triangle(lane), *t);
             }
-            let kept = block.candidates(&BlockRay::new(&ray));
+            let kept = block.candidates(&BlockRay::new(&ray), BlockLanes { triangles: 0b1111, others: 0 });
             let tr = TriangleRay::new(&ray);
             for (lane, t) in tris.iter().enumerate() {
                 let hit = intersect(*t, &tr, f32::INFINITY).is_some();
@@ -162,9 +172,8 @@ mod tests {
 
     #[test]
     fn other_primitives_always_pass_and_empty_lanes_never() {
-        let mut block = TriangleBlock::EMPTY;
-        block.set_other(2);
+        let block = TriangleBlock::EMPTY;
         let ray = Ray::new(Vec3::ZERO, Vec3::Z);
-        assert_eq!(block.candidates(&BlockRay::new(&ray)), 0b100);
+        assert_eq!(block.candidates(&BlockRay::new(&ray), BlockLanes { triangles: 0, others: 0b100 }), 0b100);
     }
 }
