@@ -56,7 +56,15 @@ impl TriangleRay {
     #[inline]
     #[must_use]
     pub fn new(ray: &Ray) -> Self {
-        let Shear { axes: [kx, ky, kz], sx, sy, sz } = Shear::of(ray.dir);
+        Self::with_shear(ray, Shear::of(ray.dir))
+    }
+
+    /// The same, from the shear of `ray.dir` computed beforehand (by a caller that
+    /// needs the shear itself too).
+    #[inline]
+    #[must_use]
+    pub fn with_shear(ray: &Ray, shear: Shear) -> Self {
+        let Shear { axes: [kx, ky, kz], sx, sy, sz } = shear;
         let e = |k: usize| Vec3::AXES[k];
         let dz_abs = ray.dir[kz].abs();
         Self { origin: ray.origin, mx: e(kx) - sx * e(kz), my: e(ky) - sy * e(kz), mz: sz * e(kz), dz_abs }

@@ -22,6 +22,12 @@
 //! ("shadow-rnd", incoherent); both start 10⁻⁴ radii off the surface along the
 //! normal (a fixed offset: this measures traversal, not a5's robust spawning).
 //!
+//! `SUBDIVIDE=2` splits every triangle into four at its edge midpoints, twice (the
+//! bunny becomes 1,111,216 triangles of the same shape: the issue's "~1.3M-triangle
+//! subdivided mesh"). Each kind is also traced on all threads (rayon, chunks of 256
+//! rays), which gives the multi-thread speed-up (wall time: both cores must be idle
+//! for it to mean anything).
+//!
 //! Environment knobs, for profiling: `LEAF=1,4` (leaf sizes, default 1,2,4,8),
 //! `RAYS=20000` (rays per kind), `ONE_PASS=1` (a single pass instead of a second),
 //! `ONLY=primary|random|shadow|shadow-rnd`.
@@ -67,6 +73,55 @@ fn thread_cpu_ns() -> Option<u64> {
     text.split_whitespace().next()?.parse().ok()
 }
 
+/// Splits every triangle of `mesh` into four at its edge midpoints (positions only;
+/// shared edges get one midpoint, so the mesh stays closed).
+fn subdivide(mesh: &common::scene::Mesh) -> common::scene::Mesh {
+    let mut positions = mesh.positions.clone();
+    let mut midpoints = std::collections::HashMap::new();
+    let mut midpoint = |a: u32, b: u32| {
+        *midpoints.entry((a.min(b), a.max(b))).or_insert_with(|| {
+            positions.push(0.5 * (positions[a as usize] + positions[b as usize]));
+            (positions.len() - 1) as u32
+        })
+    };
+    let mut triangles = Vec::with_capacity(mesh.triangles.len() * 4);
+    for &[a, b, c] in &mesh.triangles {
+        let (ab, bc, ca) = (midpoint(a, b), midpoint(b, c), midpoint(c, a));
+        triangles.extend([[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]);
+    }
+    common::scene::Mesh {
+        positions,
+        normals: Vec::new(),
+        uvs: Vec::new(),
+        triangles,
+        triangle_materials: Vec::new(),
+        ..mesh.clone()
+    }
+}
+
+/// Mrays/s of `f` over `rays` on all of rayon's threads (wall time, at least a second).
+/// (0 with `ONE_PASS`, which is for profilers.)
+fn measure_parallel(rays: &[Ray], f: impl Fn(&Ray, &mut RayStats) -> bool + Sync) -> f64 {
+    use rayon::prelude::*;
+    if std::env::var_os("ONE_PASS").is_some() {
+        return 0.0;
+    }
+    let start = Instant::now();
+    let mut traced = 0u64;
+    while traced == 0 || start.elapsed().as_secs_f64() < 1.0 {
+        let hits: u64 = rays
+            .par_chunks(256)
+            .map(|chunk| {
+                let mut stats = RayStats::default();
+                chunk.iter().map(|r| u64::from(f(r, &mut stats))).sum::<u64>()
+            })
+            .sum();
+        std::hint::black_box(hits);
+        traced += rays.len() as u64;
+    }
+    traced as f64 / start.elapsed().as_secs_f64() / 1e6
+}
+
 /// Runs `f` over `rays` repeatedly for at least a second of this thread's CPU time.
 #[inline(never)]
 fn measure(rays: &[Ray], mut f: impl FnMut(&Ray, &mut RayStats) -> bool) -> Measured {
@@ -93,13 +148,16 @@ fn measure(rays: &[Ray], mut f: impl FnMut(&Ray, &mut RayStats) -> bool) -> Meas
     }
 }
 
-fn report(kind: &str, m: &Measured, hit_word: &str) {
+fn report(kind: &str, m: &Measured, all_threads: f64, hit_word: &str) {
     println!(
-        "  {kind:<10} {:6.2} Mrays/s  ({:4.1}% {hit_word}; {:5.1} nodes, {:5.1} primitive tests per ray)",
+        "  {kind:<10} {:6.2} Mrays/s  ({:4.1}% {hit_word}; {:5.1} nodes, {:5.1} primitive tests per ray); \
+         {all_threads:6.2} on {} threads ({:.2}×)",
         m.mrays,
         100.0 * m.hit_fraction,
         m.nodes_per_ray,
-        m.tests_per_ray
+        m.tests_per_ray,
+        rayon::current_num_threads(),
+        all_threads / m.mrays
     );
 }
 
@@ -109,7 +167,10 @@ fn main() -> Result<(), String> {
         shared.unwrap_or_default().join("obj/bunny/stanford-bunny.obj")
     });
     let model = scene::obj::load(&path, &mut Vec::new()).map_err(|e| e.to_string())?;
-    let mesh = model.mesh;
+    let mut mesh = model.mesh;
+    for _ in 0..std::env::var("SUBDIVIDE").ok().and_then(|v| v.parse().ok()).unwrap_or(0) {
+        mesh = subdivide(&mesh);
+    }
     let triangles = mesh.triangles.len();
     let (lo, hi) = mesh.bounds();
     let (center, radius) = ((lo + hi) * 0.5, (hi - lo).length() * 0.5);
@@ -204,18 +265,22 @@ fn main() -> Result<(), String> {
         );
         let only = std::env::var("ONLY").unwrap_or_default();
         if only.is_empty() || only == "primary" {
-            report("primary", &measure(&primary, |r, s| bvh.intersect(r, f32::INFINITY, s).is_some()), "hit");
-            let m = measure(&primary_close, |r, s| bvh.intersect(r, f32::INFINITY, s).is_some());
-            report("close-up", &m, "hit");
+            let closest = |r: &Ray, s: &mut RayStats| bvh.intersect(r, f32::INFINITY, s).is_some();
+            report("primary", &measure(&primary, closest), measure_parallel(&primary, closest), "hit");
+            let m = measure(&primary_close, closest);
+            report("close-up", &m, measure_parallel(&primary_close, closest), "hit");
         }
         if only.is_empty() || only == "random" {
-            report("random", &measure(&random, |r, s| bvh.intersect(r, f32::INFINITY, s).is_some()), "hit");
+            let closest = |r: &Ray, s: &mut RayStats| bvh.intersect(r, f32::INFINITY, s).is_some();
+            report("random", &measure(&random, closest), measure_parallel(&random, closest), "hit");
         }
         if only.is_empty() || only == "shadow" {
-            report("shadow", &measure(&shadow, |r, s| bvh.occluded(r, 1.0, s)), "blocked");
+            let any = |r: &Ray, s: &mut RayStats| bvh.occluded(r, 1.0, s);
+            report("shadow", &measure(&shadow, any), measure_parallel(&shadow, any), "blocked");
         }
         if only.is_empty() || only == "shadow-rnd" {
-            report("shadow-rnd", &measure(&shadow_random, |r, s| bvh.occluded(r, 1.0, s)), "blocked");
+            let any = |r: &Ray, s: &mut RayStats| bvh.occluded(r, 1.0, s);
+            report("shadow-rnd", &measure(&shadow_random, any), measure_parallel(&shadow_random, any), "blocked");
         }
     }
     Ok(())

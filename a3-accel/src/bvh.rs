@@ -49,7 +49,7 @@ use a1_casting::brute_force::BruteForce;
 use a1_casting::cone::Cone;
 use a1_casting::sphere::Sphere;
 use a1_casting::surface::{PrimitiveHit, resolve};
-use a1_casting::triangle::{self, TriangleRay};
+use a1_casting::triangle::{self, Shear, TriangleRay};
 use common::glam::BVec4A;
 use common::math::{DVec3, Vec3, Vec4};
 use common::ray::{Hit, Ray};
@@ -252,7 +252,10 @@ impl LocalRay {
     /// the prefilter's, if not done yet.
     #[inline(always)]
     fn prepare_triangles(&mut self) -> &(TriangleRay, BlockRay) {
-        self.triangle.get_or_insert_with(|| (TriangleRay::new(&self.ray), BlockRay::new(&self.ray)))
+        self.triangle.get_or_insert_with(|| {
+            let shear = Shear::of(self.ray.dir);
+            (TriangleRay::with_shear(&self.ray, shear), BlockRay::with_shear(&self.ray, &shear))
+        })
     }
 }
 
@@ -415,7 +418,7 @@ impl<'s> Bvh<'s> {
                 search.stats.nodes_visited += 1;
                 let n = &tree.nodes[node.index as usize];
                 let (met, t) = n.hit(&ray.wide, search.cull_distance());
-                (top, node) = match next_children(stack, top, met, t, &n.children) {
+                (top, node) = match next_children::<ANY>(stack, top, met, t, &n.children) {
                     Some(next) => next,
                     None => break,
                 };
@@ -553,10 +556,12 @@ const BEFORE: [[u8; 5]; 16] = {
 /// Where the ray goes from a node whose children `met` it (entry distances `t`):
 /// `None` when it meets none, else the nearest child and the new top of the stack,
 /// with the others pushed. One child met (the most common case deep in the tree)
-/// needs no stack; two are ordered by one comparison; three or four go through
-/// [`push_by_distance`].
+/// needs no stack; two are ordered by one comparison. Three or four are sorted
+/// for a closest-hit query, farthest pushed first so that they pop nearest first
+/// (a nearer hit found early culls more); an any-hit query, which stops at the
+/// first hit wherever it is, pushes them unsorted ([`push_by_distance`]).
 #[inline(always)]
-fn next_children(
+fn next_children<const ANY: bool>(
     stack: &mut Stack,
     top: usize,
     met: BVec4A,
@@ -579,7 +584,30 @@ fn next_children(
         stack[top & STACK_MASK] = (children[far], td[far]);
         return Some((top + 1, children[near]));
     }
-    Some(push_by_distance(stack, top, met, t, children))
+    if ANY {
+        return Some(push_by_distance(stack, top, met, t, children));
+    }
+    let td = t.to_array();
+    let mut order = [0usize; 4];
+    let mut n = 0;
+    let mut m = mask;
+    while m != 0 {
+        let i = m.trailing_zeros() as usize & 3;
+        m &= m - 1;
+        let mut k = n;
+        while k > 0 && td[order[k - 1]] < td[i] {
+            order[k] = order[k - 1];
+            k -= 1;
+        }
+        order[k] = i;
+        n += 1;
+    }
+    let mut top = top;
+    for &i in &order[..n - 1] {
+        stack[top & STACK_MASK] = (children[i], td[i]);
+        top += 1;
+    }
+    Some((top, children[order[(n - 1) & 3]]))
 }
 
 /// Of the children met (`met`, with entry distances `t`), returns the nearest and

@@ -106,7 +106,13 @@ impl BlockRay {
     #[inline]
     #[must_use]
     pub fn new(ray: &Ray) -> Self {
-        let shear = Shear::of(ray.dir);
+        Self::with_shear(ray, &Shear::of(ray.dir))
+    }
+
+    /// The same from the shear computed beforehand (shared with a1's `TriangleRay`).
+    #[inline]
+    #[must_use]
+    pub fn with_shear(ray: &Ray, shear: &Shear) -> Self {
         let o = ray.origin;
         Self {
             axes: shear.axes,
