@@ -17,14 +17,22 @@
 //!
 //! Two colours "differ" when some channel, clamped to [0, 1] (what a display shows),
 //! differs by more than the tolerance; a square splits when any two of its corners differ.
+//!
+//! With a thin-lens camera every image-plane point also gets a lens point, a hash
+//! of the point's own coordinates (so a shared point is still one ray, the same for
+//! any `max_level`); out-of-focus regions then look noisy to the corner test and
+//! split, which is where the extra rays are needed anyway.
 
 use indicatif::ProgressBar;
 use rayon::prelude::*;
 
 use common::color::Rgb;
 use common::image::{Channel, Image};
-use common::render::{ImageSampler, SampledImage};
+use common::math::Vec2;
+use common::render::{CameraSample, ImageSampler, SampledImage};
 use common::stats::RayStats;
+
+use crate::hash::{LENS, hash_all, unit_float};
 
 /// The adaptive supersampler.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -54,6 +62,14 @@ impl Grid {
     fn color(&self, x: usize, y: usize) -> Rgb {
         self.colors[self.index(x, y)]
     }
+}
+
+/// The camera sample of image-plane point (x, y): its lens point is a hash of the
+/// point's coordinates (their exact bits), independent of how it was reached.
+#[must_use]
+pub fn point_sample(x: f32, y: f32) -> CameraSample {
+    let h = |axis: u32| unit_float(hash_all(&[x.to_bits(), y.to_bits(), LENS, axis]));
+    CameraSample { x, y, lens: Vec2::new(h(0), h(1)) }
 }
 
 fn differ(a: Rgb, b: Rgb, tolerance: f32) -> bool {
@@ -87,7 +103,7 @@ impl Adaptive {
 impl ImageSampler for Adaptive {
     fn render_image<T>(&self, width: u32, height: u32, trace: &T, progress: &ProgressBar) -> SampledImage
     where
-        T: Fn(f32, f32, &mut RayStats) -> Rgb + Sync,
+        T: Fn(CameraSample, &mut RayStats) -> Rgb + Sync,
     {
         let levels = self.max_level.min(MAX_LEVEL);
         let scale = 1usize << levels; // finest-grid steps per pixel
@@ -157,7 +173,7 @@ fn parent_split(grid: &Grid, x: usize, y: usize, side: usize) -> bool {
 /// Traces every wanted point that is not yet known, rows in parallel.
 fn trace_wanted<T>(grid: &mut Grid, wanted: &[bool], scale: usize, trace: &T, progress: &ProgressBar) -> RayStats
 where
-    T: Fn(f32, f32, &mut RayStats) -> Rgb + Sync,
+    T: Fn(CameraSample, &mut RayStats) -> Rgb + Sync,
 {
     let width = grid.width;
     let step = 1.0 / scale as f32;
@@ -171,7 +187,7 @@ where
             for x in 0..width {
                 if wanted[x] && !traced[x] {
                     // Finest-grid point (x, y) is image-plane point (x/scale − ½, y/scale − ½).
-                    colors[x] = trace(x as f32 * step - 0.5, y as f32 * step - 0.5, &mut stats);
+                    colors[x] = trace(point_sample(x as f32 * step - 0.5, y as f32 * step - 0.5), &mut stats);
                     traced[x] = true;
                 }
             }

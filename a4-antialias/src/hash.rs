@@ -31,6 +31,10 @@ pub fn pixel_seed(j: u32, k: u32) -> u32 {
     hash_all(&[j, k])
 }
 
+/// The purpose tag of lens samples ("LENS" in ASCII): mixed into a hash, it gives
+/// the lens its own random numbers, independent of the image-plane ones.
+pub const LENS: u32 = 0x4c45_4e53;
+
 /// A float in [0, 1) from the top 24 bits of a hash (every value exactly representable).
 #[inline]
 #[must_use]

@@ -7,7 +7,10 @@
 //! * [`supersample`]: n filtered samples per pixel (a per-pixel sampler);
 //! * [`adaptive`]: the course's adaptive supersampling, which shares corners and
 //!   edge points between neighbours and never traces a point twice;
-//! * [`hash`]: the per-(pixel, sample, purpose) hashing all randomness comes from.
+//! * [`hash`]: the per-(pixel, sample, purpose) hashing all randomness comes from;
+//! * the thin-lens camera (depth of field): the scene's `aperture` and
+//!   `focus_distance` ([`common::camera::ThinLens`]), which needs the lens points
+//!   the samplers above provide; aperture 0 is the pinhole exactly.
 //!
 //! Intersection (a3's BVH) and shading (a2's Phong) are unchanged: [`render`] is
 //! a3's pipeline with the sampler swapped. One regular sample with the box filter
@@ -22,6 +25,7 @@ pub mod supersample;
 use std::time::Instant;
 
 use a3_accel::{AccelFlags, AccelKind, AccelOptions};
+use common::camera::ThinLens;
 use common::cli::{Stage, StageOutput};
 use common::render::{Aggregate, ImageSampler, Integrator, Pipeline, RenderOptions};
 use common::scene::Scene;
@@ -55,8 +59,8 @@ fn run<A: Aggregate, S: ImageSampler, I: Integrator<A>>(
     p.render(opts)
 }
 
-/// Renders `scene` with this stage: a3's intersection (`accel`), a2's shading and
-/// the chosen `sampling`; `downsample` as in a2.
+/// Renders `scene` with this stage: a3's intersection (`accel`), a2's shading, the
+/// scene's lens (`scene.settings.lens`) and the chosen `sampling`; `downsample` as in a2.
 ///
 /// # Errors
 /// When the camera is impossible or the render threads cannot start.
@@ -71,14 +75,14 @@ pub fn render(
     let start = Instant::now();
     let mut output = match accel.kind {
         AccelKind::None => {
-            let p = a2_shading::pipeline(&scene)?;
+            let p = a2_shading::pipeline(&scene)?.with_lens(scene.settings.lens)?;
             match *sampling {
                 Sampling::Uniform(s) => run(p.with_sampler(s), opts)?,
                 Sampling::Adaptive(s) => run(p.with_sampler(s), opts)?,
             }
         }
         AccelKind::Bvh => {
-            let p = a3_accel::pipeline(&scene, &accel.bvh)?;
+            let p = a3_accel::pipeline(&scene, &accel.bvh)?.with_lens(scene.settings.lens)?;
             match *sampling {
                 Sampling::Uniform(s) => run(p.with_sampler(s), opts)?,
                 Sampling::Adaptive(s) => run(p.with_sampler(s), opts)?,
@@ -116,6 +120,12 @@ pub struct SamplingFlags {
     /// Most times adaptive supersampling splits a square (2: up to 5×5 points a pixel).
     #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(0..=i64::from(adaptive::MAX_LEVEL)))]
     pub max_level: u32,
+    /// Thin-lens aperture (lens diameter, scene units), overriding the scene's; 0 is the pinhole.
+    #[arg(long)]
+    pub aperture: Option<f32>,
+    /// Distance of the plane of focus along the view, overriding the scene's.
+    #[arg(long)]
+    pub focus_distance: Option<f32>,
 }
 
 impl SamplingFlags {
@@ -140,6 +150,18 @@ impl SamplingFlags {
         }
         Ok(Sampling::Uniform(Supersampler { kind: self.sampler, spp: self.spp, filter }))
     }
+
+    /// The scene's lens with `--aperture` and `--focus-distance` applied.
+    ///
+    /// # Errors
+    /// When the resulting lens is impossible.
+    pub fn lens(&self, scene: &Scene) -> Result<ThinLens, String> {
+        let mut lens = scene.settings.lens;
+        lens.aperture = self.aperture.unwrap_or(lens.aperture);
+        lens.focus_distance = self.focus_distance.unwrap_or(lens.focus_distance);
+        lens.check().map_err(|m| format!("--aperture/--focus-distance: {m}"))?;
+        Ok(lens)
+    }
 }
 
 /// This stage on the shared command line.
@@ -150,11 +172,28 @@ impl Stage for A4Antialias {
     const IGNORES: &'static [Feature] = a3_accel::A3Accel::IGNORES;
 
     fn notes(scene: &Scene, flags: &SamplingFlags) -> Vec<String> {
-        a3_accel::A3Accel::notes(scene, &flags.accel)
+        let mut notes = a3_accel::A3Accel::notes(scene, &flags.accel);
+        let one_central_ray = flags.adaptive.is_none() && flags.spp == 1 && flags.sampler == SamplerKind::Regular;
+        if flags.lens(scene).is_ok_and(|l| !l.is_pinhole()) && one_central_ray {
+            notes.push(
+                "one regular sample per pixel goes through the lens centre, so the thin lens shows no blur (use --spp)"
+                    .into(),
+            );
+        }
+        notes
     }
 
     fn render(scene: &Scene, flags: &SamplingFlags, opts: &RenderOptions) -> Result<StageOutput, String> {
-        render(scene, flags.accel.shading.downsample, &flags.accel.options(), &flags.sampling()?, opts)
+        let sampling = flags.sampling()?;
+        let (downsample, accel) = (flags.accel.shading.downsample, flags.accel.options());
+        let lens = flags.lens(scene)?;
+        if lens == scene.settings.lens {
+            render(scene, downsample, &accel, &sampling, opts)
+        } else {
+            let mut scene = scene.clone();
+            scene.settings.lens = lens;
+            render(&scene, downsample, &accel, &sampling, opts)
+        }
     }
 }
 

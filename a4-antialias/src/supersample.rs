@@ -9,14 +9,20 @@
 //! With the box filter (r = ½) the footprint is the pixel: the rectangle of half a
 //! pixel spacing around its centre (DESIGN §4). One regular sample lands exactly on
 //! the centre, which is a3's ray: that case gives a3's image bit for bit.
+//!
+//! For a thin-lens camera each sample also carries a lens point: the same kind of
+//! pattern, drawn with a seed of its own and with its indices shuffled (sample i
+//! takes lens point π(i) for a per-pixel permutation π), so the lens is stratified
+//! as well as the pixel but which lens stratum goes with which pixel stratum is
+//! random — the two dimension pairs are decorrelated. A pinhole ignores it.
 
 use common::color::Rgb;
 use common::math::Vec2;
-use common::render::PixelSampler;
+use common::render::{CameraSample, PixelSampler};
 
 use crate::filter::Filter;
-use crate::hash::pixel_seed;
-use crate::samplers::SamplerKind;
+use crate::hash::{LENS, hash_all, pixel_seed};
+use crate::samplers::{SamplerKind, permute};
 
 /// A supersampling pixel sampler.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -37,10 +43,20 @@ impl Supersampler {
         let u = self.kind.sample(i, self.spp, pixel_seed(j, k));
         (2.0 * u - Vec2::ONE) * self.filter.radius
     }
+
+    /// The lens point, in [0, 1)², of sample `i` of pixel (j, k): point π(i) of the
+    /// sampler's pattern for the seed hash(pixel seed, LENS), π a permutation of 0..n
+    /// from the same seed.
+    #[inline]
+    #[must_use]
+    pub fn lens(&self, j: u32, k: u32, i: u32) -> Vec2 {
+        let seed = hash_all(&[pixel_seed(j, k), LENS]);
+        self.kind.sample(permute(i, self.spp, seed), self.spp, seed)
+    }
 }
 
 impl PixelSampler for Supersampler {
-    fn sample_pixel<F: FnMut(f32, f32) -> Rgb>(&self, j: u32, k: u32, mut trace: F) -> Rgb {
+    fn sample_pixel<F: FnMut(CameraSample) -> Rgb>(&self, j: u32, k: u32, mut trace: F) -> Rgb {
         let (mut sum, mut weights) = (Rgb::ZERO, 0.0f32);
         for i in 0..self.spp {
             let d = self.offset(j, k, i);
@@ -48,7 +64,8 @@ impl PixelSampler for Supersampler {
             if w == 0.0 {
                 continue;
             }
-            sum += w * trace(j as f32 + d.x, k as f32 + d.y);
+            let sample = CameraSample { x: j as f32 + d.x, y: k as f32 + d.y, lens: self.lens(j, k, i) };
+            sum += w * trace(sample);
             weights += w;
         }
         if weights == 0.0 { Rgb::ZERO } else { sum / weights }

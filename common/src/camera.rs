@@ -13,8 +13,28 @@
 //! j counts columns from the left and k rows from the top; θ spans the *centres*
 //! of the leftmost and rightmost columns (as NFF's `angle` does). In a right-handed
 //! world, Zv = −z with Vup = +y gives Xv = +x, so images are not mirrored.
+//!
+//! ## The thin lens (depth of field)
+//!
+//! A [`ThinLens`] of diameter A focused at distance f replaces the pinhole O by a
+//! disc of radius A/2 around it, in the plane spanned by Xv and Yv. With
+//! p = P00 − O + j·sj/(hres−1)·Xv − k·sk/(vres−1)·Yv the pinhole's (unnormalised)
+//! direction, whose component along Zv is exactly d:
+//!
+//! ```text
+//! F = O + (f/d)·p                          the point where the pinhole ray meets the plane of focus
+//! L = O + (A/2)·(u·Xv + v·Yv)              a point on the lens, (u, v) in the unit disc
+//! ray: origin L, direction normalize(F − L) = normalize((f/d)·p − (A/2)·(u·Xv + v·Yv))
+//! ```
+//!
+//! Every lens point's ray through pixel (j, k) meets the pinhole's at F, so points
+//! on the plane of focus (distance f along Zv) are sharp and everything else is
+//! blurred, the more the further it is from that plane. (u, v) comes from a lens
+//! sample in [0, 1)² by Shirley and Chiu's concentric map, which keeps strata
+//! compact. With A = 0 the camera *is* the pinhole: [`Camera::sample_ray`] then
+//! returns exactly [`Camera::ray`].
 
-use crate::math::{DVec3, Vec3};
+use crate::math::{DVec3, Vec2, Vec3};
 use crate::ray::Ray;
 
 /// How the camera is placed: the inputs of the lecture's formulas.
@@ -32,10 +52,94 @@ pub struct CameraSpec {
     pub distance: f32,
 }
 
+/// A thin lens: the camera option that adds depth of field (see the module docs).
+/// The default, aperture 0, is the pinhole.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ThinLens {
+    /// Diameter A of the lens in scene units (≥ 0; 0 is the pinhole).
+    pub aperture: f32,
+    /// Distance f from the eye to the plane of focus, along Zv (> 0).
+    pub focus_distance: f32,
+}
+
+impl ThinLens {
+    /// The pinhole: no aperture, so nothing is out of focus.
+    pub const PINHOLE: ThinLens = ThinLens { aperture: 0.0, focus_distance: 1.0 };
+
+    /// Whether this lens is the pinhole (aperture 0).
+    #[must_use]
+    pub fn is_pinhole(&self) -> bool {
+        self.aperture == 0.0
+    }
+
+    /// Checks the lens.
+    ///
+    /// # Errors
+    /// A message when the aperture is negative or not finite, or the focus distance
+    /// is not positive and finite.
+    pub fn check(&self) -> Result<(), String> {
+        if !(self.aperture >= 0.0 && self.aperture.is_finite()) {
+            return Err(format!("lens aperture {} must be a finite number ≥ 0", self.aperture));
+        }
+        if !(self.focus_distance > 0.0 && self.focus_distance.is_finite()) {
+            return Err(format!("focus distance {} must be positive", self.focus_distance));
+        }
+        Ok(())
+    }
+}
+
+impl Default for ThinLens {
+    fn default() -> Self {
+        Self::PINHOLE
+    }
+}
+
+/// One camera sample: an image-plane point (x, y) in pixel units (integers are pixel
+/// centres, as in [`Camera::ray`]) and a point on the lens in [0, 1)², which only a
+/// thin-lens camera uses.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CameraSample {
+    /// Image-plane column, in pixels.
+    pub x: f32,
+    /// Image-plane row (downwards), in pixels.
+    pub y: f32,
+    /// Lens sample in [0, 1)²; (½, ½) is the lens centre.
+    pub lens: Vec2,
+}
+
+impl CameraSample {
+    /// The sample at image-plane point (x, y) through the centre of the lens.
+    #[inline]
+    #[must_use]
+    pub fn at(x: f32, y: f32) -> Self {
+        Self { x, y, lens: Vec2::splat(0.5) }
+    }
+}
+
+/// Shirley and Chiu's concentric map from the unit square [0, 1)² onto the unit
+/// disc: squares around the centre become rings, so nearby samples stay nearby
+/// and a stratified pattern stays stratified. (½, ½) maps to the centre.
+///
+/// ```text
+/// (a, b) = 2·(u, v) − 1;   |a| > |b|: r = a, φ = (π/4)·b/a;   else: r = b, φ = π/2 − (π/4)·a/b
+/// disc point = r·(cos φ, sin φ)
+/// ```
+#[must_use]
+pub fn concentric_disc(u: Vec2) -> Vec2 {
+    let (a, b) = (2.0 * u.x - 1.0, 2.0 * u.y - 1.0);
+    if a == 0.0 && b == 0.0 {
+        return Vec2::ZERO;
+    }
+    let quarter = std::f32::consts::FRAC_PI_4;
+    let (r, phi) = if a.abs() > b.abs() { (a, quarter * (b / a)) } else { (b, 2.0 * quarter - quarter * (a / b)) };
+    r * Vec2::new(phi.cos(), phi.sin())
+}
+
 /// A camera ready to generate rays for one resolution.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Camera {
     spec: CameraSpec,
+    lens: ThinLens,
     width: u32,
     height: u32,
     /// P00 − O, computed without forming P00 (no cancellation when O is far away).
@@ -93,6 +197,7 @@ impl Camera {
         let p00_from_eye: DVec3 = d * zv - (sj / 2.0) * xv + (sk / 2.0) * yv;
         Ok(Self {
             spec,
+            lens: ThinLens::PINHOLE,
             width,
             height,
             p00_from_eye: p00_from_eye.as_vec3(),
@@ -100,6 +205,21 @@ impl Camera {
             step_k: (sk / f64::from(height - 1) * yv).as_vec3(),
             basis: [xv.as_vec3(), yv.as_vec3(), zv.as_vec3()],
         })
+    }
+
+    /// The same camera with a thin lens (aperture 0 keeps the pinhole).
+    ///
+    /// # Errors
+    /// When [`ThinLens::check`] rejects the lens.
+    pub fn with_lens(self, lens: ThinLens) -> Result<Self, String> {
+        lens.check()?;
+        Ok(Self { lens, ..self })
+    }
+
+    /// The camera's lens ([`ThinLens::PINHOLE`] unless [`Camera::with_lens`] set one).
+    #[must_use]
+    pub fn lens(&self) -> &ThinLens {
+        &self.lens
     }
 
     /// Image width (hres).
@@ -140,6 +260,24 @@ impl Camera {
     pub fn ray(&self, j: f32, k: f32) -> Ray {
         let dir = self.p00_from_eye + j * self.step_j - k * self.step_k;
         Ray::new(self.spec.eye, dir.normalize())
+    }
+
+    /// The ray of camera sample `s`: the pinhole ray [`Camera::ray`] exactly when the
+    /// aperture is 0, else the thin-lens ray from lens point L towards the point F
+    /// of the plane of focus (module docs):
+    /// origin `O + (A/2)·(u·Xv + v·Yv)`, direction `normalize((f/d)·p − (A/2)·(u·Xv + v·Yv))`.
+    #[inline]
+    #[must_use]
+    pub fn sample_ray(&self, s: CameraSample) -> Ray {
+        if self.lens.is_pinhole() {
+            return self.ray(s.x, s.y);
+        }
+        let p = self.p00_from_eye + s.x * self.step_j - s.y * self.step_k;
+        let disc = concentric_disc(s.lens) * (0.5 * self.lens.aperture);
+        let [xv, yv, _] = self.basis;
+        let on_lens = disc.x * xv + disc.y * yv;
+        let to_focus = p * (self.lens.focus_distance / self.spec.distance);
+        Ray::new(self.spec.eye + on_lens, (to_focus - on_lens).normalize())
     }
 }
 
@@ -209,6 +347,81 @@ mod tests {
         let cam = Camera::new(spec, 4, 4).unwrap();
         assert!(close(cam.basis()[0], Vec3::X));
         assert!(cam.ray(3.0, 1.5).dir.x > 0.0);
+    }
+
+    /// Lens samples spread over the square, corners, centre and edges included.
+    fn lens_samples() -> Vec<Vec2> {
+        let mut v: Vec<Vec2> = (0..64).map(|i| Vec2::new((i % 8) as f32 / 8.0, (i / 8) as f32 / 8.0)).collect();
+        v.extend([Vec2::splat(0.5), Vec2::new(0.999, 0.001), Vec2::new(0.3, 0.95)]);
+        v
+    }
+
+    #[test]
+    fn zero_aperture_is_the_pinhole_bit_for_bit() {
+        let pinhole = Camera::new(a1_spec(), 97, 61).unwrap();
+        let lens = ThinLens { aperture: 0.0, focus_distance: 3.7 };
+        let zero = pinhole.with_lens(lens).unwrap();
+        for (i, l) in lens_samples().into_iter().enumerate() {
+            let (x, y) = (i as f32 * 1.37 - 2.0, 60.0 - i as f32 * 0.91);
+            let (a, b) = (pinhole.ray(x, y), zero.sample_ray(CameraSample { x, y, lens: l }));
+            assert_eq!((a.origin.to_array(), a.dir.to_array()), (b.origin.to_array(), b.dir.to_array()));
+        }
+    }
+
+    #[test]
+    fn points_on_the_plane_of_focus_are_sharp_and_others_are_not() {
+        let spec = CameraSpec { eye: Vec3::new(0.5, -1.0, 2.0), distance: 0.7, ..a1_spec() };
+        let focus = 2.5;
+        let cam =
+            Camera::new(spec, 64, 48).unwrap().with_lens(ThinLens { aperture: 0.3, focus_distance: focus }).unwrap();
+        let [xv, yv, zv] = cam.basis();
+        // Project a world point to the image with the lecture's formulas (inverted).
+        let sj = 2.0 * spec.distance * (spec.fov_degrees.to_radians() * 0.5).tan();
+        let sk = sj * 48.0 / 64.0;
+        let project = |p: Vec3| {
+            let q = (p - spec.eye) * (spec.distance / (p - spec.eye).dot(zv));
+            ((q.dot(xv) + sj / 2.0) / sj * 63.0, (sk / 2.0 - q.dot(yv)) / sk * 47.0)
+        };
+        // Distance from point P to the line of a ray.
+        let miss = |r: Ray, p: Vec3| (p - r.origin).cross(r.dir).length();
+        for (a, b) in [(0.0f32, 0.0f32), (0.4, -0.2), (-0.7, 0.5)] {
+            let sharp = spec.eye + focus * zv + a * xv + b * yv;
+            let (x, y) = project(sharp);
+            for l in lens_samples() {
+                let r = cam.sample_ray(CameraSample { x, y, lens: l });
+                assert!(miss(r, sharp) < 1e-5, "focus-plane point {sharp} missed by {}", miss(r, sharp));
+            }
+            // A point twice as far, on the same pinhole ray, is missed by off-centre lens rays.
+            let far = spec.eye + 2.0 * (sharp - spec.eye);
+            let corner = cam.sample_ray(CameraSample { x, y, lens: Vec2::new(0.999, 0.5) });
+            assert!(miss(corner, far) > 0.1, "an out-of-focus point must blur");
+        }
+        // The lens points fill a disc of radius A/2 in the lens plane.
+        for l in lens_samples() {
+            let o = cam.sample_ray(CameraSample { x: 3.0, y: 4.0, lens: l }).origin - spec.eye;
+            assert!(o.length() <= 0.15 + 1e-6 && o.dot(zv).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn the_concentric_map_fills_the_disc() {
+        assert_eq!(concentric_disc(Vec2::splat(0.5)), Vec2::ZERO);
+        assert!((concentric_disc(Vec2::new(1.0, 0.5)) - Vec2::X).length() < 1e-6);
+        assert!((concentric_disc(Vec2::new(0.5, 1.0)) - Vec2::Y).length() < 1e-6);
+        assert!((concentric_disc(Vec2::new(0.0, 0.5)) + Vec2::X).length() < 1e-6);
+        for l in lens_samples() {
+            assert!(concentric_disc(l).length() <= 1.0 + 1e-6);
+        }
+    }
+
+    #[test]
+    fn bad_lenses_are_clear_errors() {
+        let cam = Camera::new(a1_spec(), 8, 8).unwrap();
+        let err = |aperture, focus_distance| cam.with_lens(ThinLens { aperture, focus_distance }).unwrap_err();
+        assert!(err(-0.1, 1.0).contains("aperture"));
+        assert!(err(f32::NAN, 1.0).contains("aperture"));
+        assert!(err(0.1, 0.0).contains("focus distance"));
+        assert!(err(0.1, f32::INFINITY).contains("focus distance"));
     }
 
     #[test]

@@ -10,6 +10,10 @@
 //! The loop hands rows to rayon and computes every pixel from its own inputs only,
 //! so the image is bit-identical for any thread count and any scheduling; the
 //! statistics are integer counts summed per row, exact in any order.
+//!
+//! Samplers hand the loop [`CameraSample`]s: an image-plane point and a lens
+//! point. The camera turns each into a ray ([`Camera::sample_ray`]); the pinhole
+//! ignores the lens point, a thin lens uses it for depth of field.
 
 use std::time::Instant;
 
@@ -17,6 +21,8 @@ use indicatif::{ParallelProgressIterator, ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
 use crate::aov::{AovBuffers, AovSet};
+pub use crate::camera::CameraSample;
+
 use crate::camera::Camera;
 use crate::color::Rgb;
 use crate::image::{Channel, Image};
@@ -65,12 +71,14 @@ pub trait Integrator<A: Aggregate>: Sync {
 /// that shares samples between neighbouring pixels (a4's adaptive supersampling,
 /// whose pixel corners are shared) implements this directly.
 pub trait ImageSampler: Sync {
-    /// Fills a `width` × `height` image from `trace(x, y, stats)` calls at
-    /// image-plane points in pixel units, in parallel, deterministically (the image
-    /// must not depend on the thread count), ticking `progress` once per row done.
+    /// Fills a `width` × `height` image from `trace(sample, stats)` calls at camera
+    /// samples (image-plane points in pixel units, and lens points), in parallel,
+    /// deterministically (the image must not depend on the thread count; every
+    /// sample, lens point included, must come from the pixel and sample index, never
+    /// from thread state), ticking `progress` once per row done.
     fn render_image<T>(&self, width: u32, height: u32, trace: &T, progress: &ProgressBar) -> SampledImage
     where
-        T: Fn(f32, f32, &mut RayStats) -> Rgb + Sync;
+        T: Fn(CameraSample, &mut RayStats) -> Rgb + Sync;
 }
 
 /// What an [`ImageSampler`] produces.
@@ -85,9 +93,10 @@ pub struct SampledImage {
 
 /// Where a pixel's rays go.
 pub trait PixelSampler: Sync {
-    /// The colour of pixel (`j`, `k`), made from `trace(x, y)` calls at image-plane
-    /// points in pixel units (integers are pixel centres, see [`Camera::ray`]).
-    fn sample_pixel<F: FnMut(f32, f32) -> Rgb>(&self, j: u32, k: u32, trace: F) -> Rgb;
+    /// The colour of pixel (`j`, `k`), made from `trace(sample)` calls at camera
+    /// samples whose image-plane points are in pixel units (integers are pixel
+    /// centres, see [`Camera::ray`]).
+    fn sample_pixel<F: FnMut(CameraSample) -> Rgb>(&self, j: u32, k: u32, trace: F) -> Rgb;
 }
 
 /// Pixel-by-pixel samplers render rows in parallel; each pixel depends on its own
@@ -95,7 +104,7 @@ pub trait PixelSampler: Sync {
 impl<P: PixelSampler> ImageSampler for P {
     fn render_image<T>(&self, width: u32, height: u32, trace: &T, progress: &ProgressBar) -> SampledImage
     where
-        T: Fn(f32, f32, &mut RayStats) -> Rgb + Sync,
+        T: Fn(CameraSample, &mut RayStats) -> Rgb + Sync,
     {
         let mut image = Image::new(width, height);
         let mut rays_per_pixel = Channel::filled(width, height, 0.0);
@@ -109,7 +118,7 @@ impl<P: PixelSampler> ImageSampler for P {
                 let mut stats = RayStats::default();
                 for (j, (px, n)) in row.iter_mut().zip(rays).enumerate() {
                     let before = stats.rays_primary;
-                    *px = self.sample_pixel(j as u32, k as u32, |x, y| trace(x, y, &mut stats));
+                    *px = self.sample_pixel(j as u32, k as u32, |s| trace(s, &mut stats));
                     *n = (stats.rays_primary - before) as f32;
                 }
                 stats
@@ -122,14 +131,15 @@ impl<P: PixelSampler> ImageSampler for P {
     }
 }
 
-/// One ray through the centre of each pixel: the course's sampler until a4.
+/// One ray through the centre of each pixel (and of the lens): the course's
+/// sampler until a4.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct PixelCenter;
 
 impl PixelSampler for PixelCenter {
     #[inline]
-    fn sample_pixel<F: FnMut(f32, f32) -> Rgb>(&self, j: u32, k: u32, mut trace: F) -> Rgb {
-        trace(j as f32, k as f32)
+    fn sample_pixel<F: FnMut(CameraSample) -> Rgb>(&self, j: u32, k: u32, mut trace: F) -> Rgb {
+        trace(CameraSample::at(j as f32, k as f32))
     }
 }
 
@@ -181,6 +191,15 @@ impl<'s, A, S, I> Pipeline<'s, A, S, I> {
         Pipeline { world: self.world, camera: self.camera, sampler, integrator: self.integrator }
     }
 
+    /// The same pipeline with a thin lens on its camera (aperture 0: the pinhole).
+    ///
+    /// # Errors
+    /// When the lens is impossible (see [`crate::camera::ThinLens::check`]).
+    pub fn with_lens(mut self, lens: crate::camera::ThinLens) -> Result<Self, String> {
+        self.camera = self.camera.with_lens(lens)?;
+        Ok(self)
+    }
+
     /// The same pipeline with another aggregate over the same scene.
     pub fn with_aggregate<B>(self, aggregate: B) -> Pipeline<'s, B, S, I> {
         Pipeline {
@@ -193,10 +212,10 @@ impl<'s, A, S, I> Pipeline<'s, A, S, I> {
 }
 
 impl<A: Aggregate, S: ImageSampler, I: Integrator<A>> Pipeline<'_, A, S, I> {
-    /// The colour of the camera ray through image-plane point (x, y).
+    /// The colour of the camera ray of `sample` (see [`Camera::sample_ray`]).
     #[inline]
-    pub fn trace_primary(&self, x: f32, y: f32, stats: &mut RayStats) -> Rgb {
-        let ray = self.camera.ray(x, y);
+    pub fn trace_primary(&self, sample: CameraSample, stats: &mut RayStats) -> Rgb {
+        let ray = self.camera.sample_ray(sample);
         stats.rays_primary += 1;
         let hit = self.world.intersect(&ray, stats);
         stats.hits_primary += u64::from(hit.is_some());
@@ -222,7 +241,7 @@ impl<A: Aggregate, S: ImageSampler, I: Integrator<A>> Pipeline<'_, A, S, I> {
             ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} rows, eta {eta}")
                 .unwrap_or_else(|_| ProgressStyle::default_bar()),
         );
-        let trace = |x: f32, y: f32, stats: &mut RayStats| self.trace_primary(x, y, stats);
+        let trace = |s: CameraSample, stats: &mut RayStats| self.trace_primary(s, stats);
         let sampled = pool.install(|| self.sampler.render_image(w, h, &trace, &bar));
         let mut aovs = pool.install(|| AovBuffers::render(&opts.aovs, &self.camera, &self.world));
         aovs.density = opts.aovs.density.then_some(sampled.rays_per_pixel);

@@ -12,7 +12,7 @@ use a4_antialias::samplers::SamplerKind;
 use a4_antialias::supersample::Supersampler;
 use common::aov::AovSet;
 use common::color::Rgb;
-use common::render::{ImageSampler, RenderOptions};
+use common::render::{CameraSample, ImageSampler, RenderOptions};
 use common::scene::{self, Scene};
 use common::stats::RayStats;
 use indicatif::ProgressBar;
@@ -56,7 +56,8 @@ struct Recorder {
 }
 
 impl Recorder {
-    fn trace(&self, x: f32, y: f32, stats: &mut RayStats, noisy: bool) -> Rgb {
+    fn trace(&self, s: CameraSample, stats: &mut RayStats, noisy: bool) -> Rgb {
+        let (x, y) = (s.x, s.y);
         stats.rays_primary += 1;
         self.points.lock().unwrap().push((x.to_bits(), y.to_bits()));
         if noisy {
@@ -70,7 +71,7 @@ impl Recorder {
 
 fn sample_adaptive(w: u32, h: u32, adaptive: Adaptive, noisy: bool) -> (Vec<(u32, u32)>, common::render::SampledImage) {
     let rec = Recorder { points: Mutex::new(Vec::new()) };
-    let trace = |x: f32, y: f32, s: &mut RayStats| rec.trace(x, y, s, noisy);
+    let trace = |c: CameraSample, s: &mut RayStats| rec.trace(c, s, noisy);
     let out = adaptive.render_image(w, h, &trace, &ProgressBar::hidden());
     (rec.points.into_inner().unwrap(), out)
 }
@@ -132,7 +133,7 @@ fn filters_are_normalised() {
     for kind in SamplerKind::ALL {
         for filter in [FilterKind::Box, FilterKind::Tent, FilterKind::Gaussian, FilterKind::Mitchell] {
             let s = Supersampler { kind, spp: 16, filter: Filter::new(filter) };
-            let trace = |_: f32, _: f32, _: &mut RayStats| Rgb::new(0.25, 0.5, 0.75);
+            let trace = |_: CameraSample, _: &mut RayStats| Rgb::new(0.25, 0.5, 0.75);
             let out = s.render_image(5, 4, &trace, &ProgressBar::hidden());
             for p in out.image.pixels() {
                 assert!((*p - Rgb::new(0.25, 0.5, 0.75)).abs().max_element() < 1e-6, "{kind:?} {filter:?}: {p:?}");
@@ -176,4 +177,125 @@ fn assignment_4_reference_images() {
     assert_image_snapshot!("a4_course_none_128", none.image);
     assert_image_snapshot!("a4_course_uniform2x2_128", uniform_2x2.image);
     assert_image_snapshot!("a4_course_adaptive_128", adaptive.image);
+}
+
+// ---------------------------------------------------------------------------
+// The thin-lens camera.
+
+/// Two flat white spheres on black, one at distance 3 (on the plane of focus when
+/// the lens is on) and one at distance 8 (far behind it).
+fn two_depths(lens: &str) -> Scene {
+    let text = format!(
+        "background = 0\nambient = 1\n[camera]\neye = [0, 0, 0]\ndirection = [0, 0, -1]\nfov = 40\n{lens}\n\
+         [image]\nwidth = 64\nheight = 32\n\
+         [materials.white]\ncolor = 1\nka = 1\nkd = 0\n\
+         [[objects]]\nsphere = {{ center = [-0.6, 0, -3], radius = 0.35 }}\nmaterial = \"white\"\n\
+         [[objects]]\nsphere = {{ center = [1.5, 0, -8], radius = 0.9 }}\nmaterial = \"white\"\n"
+    );
+    scene::toml_format::parse(&text, None, &mut Vec::new()).unwrap()
+}
+
+/// Pixels of row 16 in `columns` that are neither background nor sphere: the width
+/// of the edges there (a sharp edge is one pixel or two).
+fn edge_pixels(image: &common::image::Image, columns: std::ops::Range<u32>) -> usize {
+    columns.filter(|&j| (0.02..0.98).contains(&image.get(j, 16).x)).count()
+}
+
+fn brightness(image: &common::image::Image, columns: std::ops::Range<u32>) -> f32 {
+    (0..image.height()).flat_map(|k| columns.clone().map(move |j| (j, k))).map(|(j, k)| image.get(j, k).x).sum()
+}
+
+#[test]
+fn zero_aperture_renders_the_pinhole_image_bit_for_bit() {
+    let pinhole = default_scene(48, 36);
+    let mut zero = pinhole.clone();
+    zero.settings.lens = common::camera::ThinLens { aperture: 0.0, focus_distance: 2.0 };
+    for sampling in [
+        uniform(SamplerKind::Jittered, 4, FilterKind::Box),
+        uniform(SamplerKind::Sobol, 8, FilterKind::Gaussian),
+        Sampling::Adaptive(Adaptive { tolerance: 0.05, max_level: 2 }),
+    ] {
+        let a = a4(&pinhole, sampling, &RenderOptions::default());
+        let b = a4(&zero, sampling, &RenderOptions::default());
+        assert_eq!(bits(&a.image), bits(&b.image), "{sampling:?}");
+    }
+}
+
+/// The lens blurs the far sphere's edges by several pixels (its circle of confusion
+/// is A·|z − f|/z = 0.4·5/8 = 0.25 units on the plane of focus, about 7 pixels) but
+/// leaves the sphere on the plane of focus sharp, and blur moves light without
+/// making or losing it.
+#[test]
+fn a_thin_lens_blurs_out_of_focus_edges_and_only_those() {
+    let sampling = uniform(SamplerKind::Jittered, 64, FilterKind::Box);
+    let sharp = a4(&two_depths(""), sampling, &RenderOptions::default()).image;
+    let lens = a4(&two_depths("aperture = 0.4\nfocus_distance = 3"), sampling, &RenderOptions::default()).image;
+    let (near, far) = (0..32, 32..64);
+    eprintln!(
+        "edge pixels: pinhole near {} far {}, lens near {} far {}",
+        edge_pixels(&sharp, near.clone()),
+        edge_pixels(&sharp, far.clone()),
+        edge_pixels(&lens, near.clone()),
+        edge_pixels(&lens, far.clone())
+    );
+    assert!(edge_pixels(&sharp, near.clone()) <= 4 && edge_pixels(&sharp, far.clone()) <= 4);
+    assert!(edge_pixels(&lens, near.clone()) <= 4, "the sphere on the plane of focus stays sharp");
+    assert!(edge_pixels(&lens, far.clone()) >= 8, "the far sphere's edges blur");
+    let (b0, b1) = (brightness(&sharp, far.clone()), brightness(&lens, far));
+    assert!((b0 - b1).abs() < 0.05 * b0, "blur keeps the light: {b0} vs {b1}");
+}
+
+#[test]
+fn thin_lens_renders_are_the_same_for_any_thread_count() {
+    let scene = two_depths("aperture = 0.4\nfocus_distance = 3");
+    for sampling in [
+        uniform(SamplerKind::Jittered, 16, FilterKind::Box),
+        uniform(SamplerKind::MultiJittered, 8, FilterKind::Tent),
+        Sampling::Adaptive(Adaptive { tolerance: 0.05, max_level: 2 }),
+    ] {
+        let one = a4(&scene, sampling, &RenderOptions { threads: Some(1), ..Default::default() });
+        let two = a4(&scene, sampling, &RenderOptions { threads: Some(2), ..Default::default() });
+        assert_eq!(bits(&one.image), bits(&two.image), "{sampling:?}");
+        assert_eq!(one.stats, two.stats);
+    }
+    // …and the lens changes the picture (the test above would pass for a pinhole too).
+    let pinhole = a4(&two_depths(""), uniform(SamplerKind::Jittered, 16, FilterKind::Box), &RenderOptions::default());
+    let lens = a4(&scene, uniform(SamplerKind::Jittered, 16, FilterKind::Box), &RenderOptions::default());
+    assert_ne!(bits(&pinhole.image), bits(&lens.image));
+}
+
+/// The issue's "done when" on the course scene, at the benchmark's resolution:
+/// adaptive supersampling (the course's default two levels, tolerance 0.05) reaches
+/// both the RMSE and the FLIP of 16-spp jittered sampling with at most a third of
+/// its primary rays, measured against a 256-spp jittered reference. (The benchmark,
+/// `cargo run --release -p a4-antialias --example error_vs_time`, measures the rest.)
+#[test]
+fn adaptive_reaches_16_spp_jittered_with_a_third_of_its_rays() {
+    if shared_scenes("adaptive_reaches_16_spp_jittered_with_a_third_of_its_rays").is_none() {
+        return;
+    }
+    let scene = load_at(&project_scene("a4-course.toml"), 128, 128);
+    let opts = RenderOptions::default();
+    let reference = a4(&scene, uniform(SamplerKind::Jittered, 256, FilterKind::Box), &opts).image;
+    let jittered = a4(&scene, uniform(SamplerKind::Jittered, 16, FilterKind::Box), &opts);
+    let adaptive = a4(&scene, Sampling::Adaptive(Adaptive { tolerance: 0.05, max_level: 2 }), &opts);
+    let rmse = |image: &common::image::Image| {
+        let sum: f64 =
+            reference.pixels().iter().zip(image.pixels()).map(|(a, b)| (*a - *b).as_dvec3().length_squared()).sum();
+        (sum / (3.0 * reference.pixels().len() as f64)).sqrt()
+    };
+    let flip = |image: &common::image::Image| common::compare::compare(&reference, image).unwrap().flip_mean;
+    let (j, a) = (&jittered, &adaptive);
+    eprintln!(
+        "16-spp jittered: {} rays, RMSE {:.5}, FLIP {:.4}; adaptive 0.05: {} rays, RMSE {:.5}, FLIP {:.4}",
+        j.stats.rays_primary,
+        rmse(&j.image),
+        flip(&j.image),
+        a.stats.rays_primary,
+        rmse(&a.image),
+        flip(&a.image)
+    );
+    assert!(3 * a.stats.rays_primary <= j.stats.rays_primary, "adaptive must cost at most a third of the rays");
+    assert!(rmse(&a.image) <= rmse(&j.image), "adaptive's RMSE must be at most jittered's");
+    assert!(flip(&a.image) <= flip(&j.image), "adaptive's FLIP must be at most jittered's");
 }

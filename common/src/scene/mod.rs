@@ -18,7 +18,7 @@ pub mod toml_format;
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use crate::camera::CameraSpec;
+use crate::camera::{CameraSpec, ThinLens};
 use crate::color::Rgb;
 use crate::math::{Vec2, Vec3};
 use crate::transform::Transform;
@@ -46,13 +46,15 @@ pub struct Scene {
     pub objects: Vec<Object>,
 }
 
-/// Image size and the limits of the ray tree.
+/// Image size, the camera's lens and the limits of the ray tree.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RenderSettings {
     /// Image width in pixels.
     pub width: u32,
     /// Image height in pixels.
     pub height: u32,
+    /// The camera's thin lens (depth of field, from a4 on); the default is the pinhole.
+    pub lens: ThinLens,
     /// Depth at which a ray returns local shading only (the primary ray has depth 0).
     pub max_depth: u32,
     /// Secondary rays whose weight falls below this are not traced.
@@ -61,7 +63,7 @@ pub struct RenderSettings {
 
 impl Default for RenderSettings {
     fn default() -> Self {
-        Self { width: 512, height: 512, max_depth: 5, min_weight: 1e-4 }
+        Self { width: 512, height: 512, lens: ThinLens::PINHOLE, max_depth: 5, min_weight: 1e-4 }
     }
 }
 

@@ -9,6 +9,8 @@
 //! direction = [-1, 0, 0]             # or look_at = [0, 0, 0]
 //! up = [0, 1, 0]
 //! fov = 56                           # horizontal, degrees, between outer pixel centres
+//! # aperture = 0.1                   # optional thin lens: diameter (0, the default, is the pinhole)
+//! # focus_distance = 3               # distance of the sharp plane along the view (default: to look_at)
 //!
 //! [image]
 //! width = 512
@@ -55,7 +57,7 @@ use toml::Spanned;
 
 use super::error::{line_column, suggest};
 use super::{Light, Material, Mesh, NormalMode, Object, RenderSettings, Scene, SceneError, Shape, generate, obj, smf};
-use crate::camera::{Camera, CameraSpec};
+use crate::camera::{Camera, CameraSpec, ThinLens};
 use crate::color::Rgb;
 use crate::math::{DMat4, Vec3};
 use crate::transform::Transform;
@@ -135,6 +137,8 @@ struct RawCamera {
     up: Option<V3>,
     fov: Real,
     distance: Option<Real>,
+    aperture: Option<Spanned<Real>>,
+    focus_distance: Option<Spanned<Real>>,
 }
 
 #[derive(Deserialize)]
@@ -453,6 +457,7 @@ impl<F: Fn(Range<usize>, String) -> SceneError> Builder<'_, F> {
             settings.min_weight = r.min_weight.map_or(settings.min_weight, |w| w.0);
         }
         let camera = self.camera(&raw.camera, settings)?;
+        settings.lens = self.lens(raw.camera.get_ref())?;
 
         for (name, m) in &raw.materials {
             self.add_material(material(name, m));
@@ -496,6 +501,35 @@ impl<F: Fn(Range<usize>, String) -> SceneError> Builder<'_, F> {
         Ok(spec)
     }
 
+    /// The camera's thin lens: `aperture` (≥ 0, default 0: the pinhole) and
+    /// `focus_distance` (> 0, default the distance from the eye to `look_at`).
+    fn lens(&self, c: &RawCamera) -> Result<ThinLens, SceneError> {
+        let Some(aperture) = &c.aperture else {
+            if let Some(f) = &c.focus_distance {
+                check_focus(f).map_err(|m| (self.at)(f.span(), m))?;
+            }
+            return Ok(ThinLens::PINHOLE);
+        };
+        let a = aperture.get_ref().0;
+        if a < 0.0 {
+            return Err((self.at)(aperture.span(), format!("camera aperture must be ≥ 0, not {a}")));
+        }
+        let focus_distance = match (&c.focus_distance, c.look_at) {
+            (Some(f), _) => check_focus(f).map_err(|m| (self.at)(f.span(), m))?,
+            (None, Some(at)) => (at.0 - c.eye.0).length(),
+            (None, None) if a == 0.0 => ThinLens::PINHOLE.focus_distance,
+            (None, None) => {
+                return Err((self.at)(
+                    aperture.span(),
+                    "camera aperture needs a `focus_distance` (or a `look_at` point to focus on)".into(),
+                ));
+            }
+        };
+        let lens = ThinLens { aperture: a, focus_distance };
+        lens.check().map_err(|m| (self.at)(aperture.span(), format!("camera: {m}")))?;
+        Ok(lens)
+    }
+
     fn add_material(&mut self, m: Material) -> u32 {
         let index = self.materials.len() as u32;
         self.material_index.insert(m.name.clone(), index);
@@ -523,8 +557,15 @@ impl<F: Fn(Range<usize>, String) -> SceneError> Builder<'_, F> {
             })?),
             None => None,
         };
-        let kinds =
-            [o.sphere.is_some(), o.triangle.is_some(), o.mesh.is_some(), o.icosphere.is_some(), o.torus.is_some()];
+        let kinds = [
+            o.sphere.is_some(),
+            o.triangle.is_some(),
+            o.mesh.is_some(),
+            o.icosphere.is_some(),
+            o.torus.is_some(),
+            o.cone.is_some(),
+            o.cylinder.is_some(),
+        ];
         let count = kinds.iter().filter(|&&k| k).count();
         if count != 1 {
             let what = if count == 0 { "has no shape" } else { "has more than one shape" };
@@ -645,6 +686,12 @@ impl<F: Fn(Range<usize>, String) -> SceneError> Builder<'_, F> {
         self.meshes.insert(key, mesh.clone());
         Ok(mesh)
     }
+}
+
+/// A focus distance, checked: positive.
+fn check_focus(f: &Spanned<Real>) -> Result<f32, String> {
+    let f = f.get_ref().0;
+    if f > 0.0 { Ok(f) } else { Err(format!("camera focus_distance must be positive, not {f}")) }
 }
 
 /// A cone or cylinder, checked: the rims must differ and the radii be ≥ 0, not both 0.
@@ -807,9 +854,40 @@ mod tests {
     }
 
     #[test]
+    fn the_thin_lens_keys() {
+        let scene = parse_ok(CAMERA);
+        assert_eq!(scene.settings.lens, ThinLens::PINHOLE);
+        let lens = |extra: &str| parse_ok(&format!("{CAMERA}{extra}")).settings.lens;
+        assert_eq!(lens("aperture = 0.25\n"), ThinLens { aperture: 0.25, focus_distance: 5.0 }, "focus at look_at");
+        assert_eq!(lens("aperture = 0.25\nfocus_distance = 2\n"), ThinLens { aperture: 0.25, focus_distance: 2.0 });
+        assert!(lens("aperture = 0\n").is_pinhole());
+        // Errors at the key's own line and column.
+        let e = parse_err(&format!("{CAMERA}aperture = -0.5\n"));
+        assert!(e.message.contains("aperture must be ≥ 0") && e.line == Some(5) && e.column == Some(12), "{e}");
+        let e = parse_err(&format!("{CAMERA}aperture = nan\n"));
+        assert!(e.message.contains("not a finite number") && e.line == Some(5), "{e}");
+        let e = parse_err(&format!("{CAMERA}aperture = 0.1\nfocus_distance = 0\n"));
+        assert!(e.message.contains("focus_distance must be positive") && e.line == Some(6), "{e}");
+        let e = parse_err("[camera]\neye = [0, 0, 5]\ndirection = [0, 0, -1]\nfov = 45\naperture = 0.1\n");
+        assert!(e.message.contains("needs a `focus_distance`") && e.line == Some(5), "{e}");
+        let e = parse_err(&format!("{CAMERA}apperture = 0.1\n"));
+        assert!(e.message.contains("did you mean `aperture`?") && e.line == Some(5), "{e}");
+    }
+
+    #[test]
     fn structural_errors_name_their_place() {
         let e = parse_err(&format!("{CAMERA}\n[[objects]]\nmaterial = \"x\"\n"));
         assert!(e.message.contains("unknown material"), "{e}");
+        let shapes = parse_ok(&format!(
+            "{CAMERA}\n[[objects]]\ncylinder = {{ base = [0, 0, 0], apex = [0, 1, 0], radius = 0.1 }}\n\
+             [[objects]]\ncone = {{ base = [0, 0, 0], base_radius = 1, apex = [0, 1, 0], apex_radius = 0 }}\n"
+        ));
+        assert!(shapes.objects.iter().all(|o| matches!(o.shape, Shape::Cone { .. })), "cones and cylinders are shapes");
+        let e = parse_err(&format!(
+            "{CAMERA}\n[[objects]]\ncylinder = {{ base = [0, 0, 0], apex = [0, 1, 0], radius = 0.1 }}\n\
+             sphere = {{ center = [0, 0, 0], radius = 1 }}\n"
+        ));
+        assert!(e.message.contains("more than one shape"), "{e}");
         let e = parse_err(&format!("{CAMERA}\n[[objects]]\nname = \"nothing\"\n"));
         assert!(e.message.contains("has no shape") && e.line == Some(6), "{e}");
         let e = parse_err(&format!(
