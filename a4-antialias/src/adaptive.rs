@@ -53,6 +53,8 @@ struct Grid {
     width: usize,
     colors: Vec<Rgb>,
     traced: Vec<bool>,
+    /// Traversal work of each traced point (see `RayStats::work`), for the cost AOV.
+    work: Vec<u32>,
 }
 
 impl Grid {
@@ -109,7 +111,8 @@ impl ImageSampler for Adaptive {
         let scale = 1usize << levels; // finest-grid steps per pixel
         let (w, h) = (width as usize, height as usize);
         let (gw, gh) = (w * scale + 1, h * scale + 1);
-        let mut grid = Grid { width: gw, colors: vec![Rgb::ZERO; gw * gh], traced: vec![false; gw * gh] };
+        let mut grid =
+            Grid { width: gw, colors: vec![Rgb::ZERO; gw * gh], traced: vec![false; gw * gh], work: vec![0; gw * gh] };
         let mut wanted = vec![false; gw * gh];
         // Level 0: every pixel corner.
         for y in (0..gh).step_by(scale) {
@@ -149,15 +152,17 @@ impl ImageSampler for Adaptive {
             }
         });
         let mut density = Channel::filled(width, height, 0.0);
+        let mut work = Channel::filled(width, height, 0.0);
         for y in 0..gh {
             for x in 0..gw {
                 if grid.traced[y * gw + x] {
-                    let (j, k) = ((x / scale).min(w - 1), (y / scale).min(h - 1));
-                    density.set(j as u32, k as u32, density.get(j as u32, k as u32) + 1.0);
+                    let (j, k) = ((x / scale).min(w - 1) as u32, (y / scale).min(h - 1) as u32);
+                    density.set(j, k, density.get(j, k) + 1.0);
+                    work.set(j, k, work.get(j, k) + grid.work[y * gw + x] as f32);
                 }
             }
         }
-        SampledImage { image, stats, rays_per_pixel: density }
+        SampledImage { image, stats, rays_per_pixel: density, work_per_pixel: work }
     }
 }
 
@@ -180,15 +185,18 @@ where
     grid.colors
         .par_chunks_mut(width)
         .zip(grid.traced.par_chunks_mut(width))
+        .zip(grid.work.par_chunks_mut(width))
         .zip(wanted.par_chunks(width))
         .enumerate()
-        .map(|(y, ((colors, traced), wanted))| {
+        .map(|(y, (((colors, traced), work), wanted))| {
             let mut stats = RayStats::default();
             for x in 0..width {
                 if wanted[x] && !traced[x] {
+                    let before = stats.work();
                     // Finest-grid point (x, y) is image-plane point (x/scale − ½, y/scale − ½).
                     colors[x] = trace(point_sample(x as f32 * step - 0.5, y as f32 * step - 0.5), &mut stats);
                     traced[x] = true;
+                    work[x] = u32::try_from(stats.work() - before).unwrap_or(u32::MAX);
                 }
             }
             progress.inc(1);

@@ -5,11 +5,15 @@
 //! * `normal`: the unit geometric normal, facing the camera (0 on a miss);
 //! * `id`: the index of the hit object in scene order, an exact integer (−1 on a miss);
 //! * `density`: how many primary rays the pixel's sampler traced (a4's adaptive
-//!   supersampling shows where it refined), summing to the render's primary rays.
+//!   supersampling shows where it refined), summing to the render's primary rays;
+//! * `cost`: the traversal work of the pixel's rays — nodes visited plus primitives
+//!   tested, over all its rays of every kind — summing to the render's totals (with
+//!   brute force it is the primitive count times the rays; a3's BVH shows where the
+//!   work goes: silhouettes, grazing floors, dense clusters).
 //!
 //! Depth, normal and id come from a separate ray through each pixel centre, traced
-//! only when asked for, so a render without AOVs pays nothing for them; density is
-//! counted by the sampler itself.
+//! only when asked for, so a render without AOVs pays nothing for them; density and
+//! cost are counted by the sampler itself, from the render's own rays.
 
 use std::path::{Path, PathBuf};
 
@@ -32,11 +36,13 @@ pub struct AovSet {
     pub id: bool,
     /// Primary rays per pixel.
     pub density: bool,
+    /// Nodes visited plus primitives tested per pixel.
+    pub cost: bool,
 }
 
 impl AovSet {
     /// The names accepted by [`AovSet::parse`].
-    pub const NAMES: [&'static str; 4] = ["depth", "normal", "id", "density"];
+    pub const NAMES: [&'static str; 5] = ["depth", "normal", "id", "density", "cost"];
 
     /// Parses a comma-separated list such as `depth,normal,id`.
     ///
@@ -50,6 +56,7 @@ impl AovSet {
                 "normal" => set.normal = true,
                 "id" => set.id = true,
                 "density" => set.density = true,
+                "cost" => set.cost = true,
                 other => return Err(format!("unknown AOV `{other}`; the AOVs are {}", Self::NAMES.join(", "))),
             }
         }
@@ -59,7 +66,7 @@ impl AovSet {
     /// True when no AOV is requested.
     #[must_use]
     pub fn is_empty(&self) -> bool {
-        !(self.depth || self.normal || self.id || self.density)
+        !(self.depth || self.normal || self.id || self.density || self.cost)
     }
 }
 
@@ -74,11 +81,13 @@ pub struct AovBuffers {
     pub id: Option<Channel>,
     /// Primary rays per pixel.
     pub density: Option<Channel>,
+    /// Nodes visited plus primitives tested per pixel.
+    pub cost: Option<Channel>,
 }
 
 impl AovBuffers {
     /// Traces one ray through every pixel centre and records the requested AOVs
-    /// (all but `density`, which the sampler counts).
+    /// (all but `density` and `cost`, which the sampler counts).
     pub fn render<A: Aggregate>(set: &AovSet, camera: &Camera, world: &World<'_, A>) -> Self {
         if !(set.depth || set.normal || set.id) {
             return Self::default();
@@ -99,6 +108,7 @@ impl AovBuffers {
             normal: set.normal.then(|| Image::from_pixels(w, h, samples.iter().map(|s| s.1).collect())),
             id: set.id.then(|| Channel::from_pixels(w, h, samples.iter().map(|s| s.2).collect())),
             density: None,
+            cost: None,
         }
     }
 
@@ -124,6 +134,10 @@ impl AovBuffers {
             written.push(aov_path(output, "density"));
             density.write_exr(&written[written.len() - 1])?;
         }
+        if let Some(cost) = &self.cost {
+            written.push(aov_path(output, "cost"));
+            cost.write_exr(&written[written.len() - 1])?;
+        }
         Ok(written)
     }
 }
@@ -144,6 +158,7 @@ mod tests {
         let s = AovSet::parse("depth, id").unwrap();
         assert!(s.depth && s.id && !s.normal && !s.density);
         assert!(AovSet::parse("density").unwrap().density);
+        assert!(AovSet::parse("cost").unwrap().cost);
         assert!(AovSet::parse("").unwrap().is_empty());
         assert!(AovSet::parse("depth,colour").unwrap_err().contains("unknown AOV `colour`"));
     }

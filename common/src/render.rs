@@ -89,6 +89,9 @@ pub struct SampledImage {
     pub stats: RayStats,
     /// Primary rays traced for each pixel (they sum to `stats.rays_primary`).
     pub rays_per_pixel: Channel,
+    /// Traversal work of each pixel's rays, of every kind: nodes visited plus
+    /// primitives tested (they sum to `stats.work()`).
+    pub work_per_pixel: Channel,
 }
 
 /// Where a pixel's rays go.
@@ -108,18 +111,21 @@ impl<P: PixelSampler> ImageSampler for P {
     {
         let mut image = Image::new(width, height);
         let mut rays_per_pixel = Channel::filled(width, height, 0.0);
+        let mut work_per_pixel = Channel::filled(width, height, 0.0);
         let stats = image
             .pixels_mut()
             .par_chunks_mut(width as usize)
             .zip(rays_per_pixel.pixels_mut().par_chunks_mut(width as usize))
+            .zip(work_per_pixel.pixels_mut().par_chunks_mut(width as usize))
             .enumerate()
             .progress_with(progress.clone())
-            .map(|(k, (row, rays))| {
+            .map(|(k, ((row, rays), work))| {
                 let mut stats = RayStats::default();
-                for (j, (px, n)) in row.iter_mut().zip(rays).enumerate() {
-                    let before = stats.rays_primary;
+                for (j, ((px, n), cost)) in row.iter_mut().zip(rays).zip(work).enumerate() {
+                    let before = stats;
                     *px = self.sample_pixel(j as u32, k as u32, |s| trace(s, &mut stats));
-                    *n = (stats.rays_primary - before) as f32;
+                    *n = (stats.rays_primary - before.rays_primary) as f32;
+                    *cost = (stats.work() - before.work()) as f32;
                 }
                 stats
             })
@@ -127,7 +133,7 @@ impl<P: PixelSampler> ImageSampler for P {
                 a += b;
                 a
             });
-        SampledImage { image, stats, rays_per_pixel }
+        SampledImage { image, stats, rays_per_pixel, work_per_pixel }
     }
 }
 
@@ -245,6 +251,7 @@ impl<A: Aggregate, S: ImageSampler, I: Integrator<A>> Pipeline<'_, A, S, I> {
         let sampled = pool.install(|| self.sampler.render_image(w, h, &trace, &bar));
         let mut aovs = pool.install(|| AovBuffers::render(&opts.aovs, &self.camera, &self.world));
         aovs.density = opts.aovs.density.then_some(sampled.rays_per_pixel);
+        aovs.cost = opts.aovs.cost.then_some(sampled.work_per_pixel);
         let (image, stats) = (sampled.image, sampled.stats);
         bar.finish_and_clear();
         Ok(RenderOutput { image, aovs, stats, seconds: start.elapsed().as_secs_f64(), threads })

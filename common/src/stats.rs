@@ -40,6 +40,13 @@ impl AddAssign for RayStats {
 }
 
 impl RayStats {
+    /// The traversal work: nodes visited plus primitives tested (what the `cost`
+    /// AOV shows per pixel).
+    #[must_use]
+    pub fn work(&self) -> u64 {
+        self.nodes_visited + self.primitive_tests
+    }
+
     /// All rays traced, of every kind.
     #[must_use]
     pub fn rays_total(&self) -> u64 {

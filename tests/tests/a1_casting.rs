@@ -38,10 +38,17 @@ fn assignment_1_layout_and_id_aov() {
         return;
     }
     let scene = load_at(&project_scene("a1-course.toml"), 128, 128);
-    let opts =
-        RenderOptions { aovs: AovSet { id: true, depth: true, normal: true, density: true }, ..Default::default() };
+    let opts = RenderOptions {
+        aovs: AovSet { id: true, depth: true, normal: true, density: true, cost: true },
+        ..Default::default()
+    };
     let out = a1_casting::render(&scene, &opts).unwrap();
     let id = out.aovs.id.as_ref().unwrap();
+    // Brute force tests every primitive (the bunny's triangles and the 2 spheres) for every ray.
+    assert!(
+        out.aovs.cost.as_ref().unwrap().pixels().iter().all(|&c| c == out.stats.primitive_tests as f32 / 128.0 / 128.0)
+    );
+    assert_eq!(out.stats.primitive_tests % (128 * 128), 0);
     // Objects in scene order: 0 bunny, 1 sphere z=+1, 2 sphere z=−1.
     assert_eq!(scene.objects[1].name.as_deref(), Some("sphere z=+1"));
     let mut seen = std::collections::BTreeSet::new();

@@ -339,6 +339,43 @@ fn statistics_are_exact_on_a_tiny_scene() {
     assert_eq!((s.nodes_visited, s.primitive_tests), (1, 0));
 }
 
+/// The cost AOV: each pixel's nodes visited plus primitives tested, summing to the
+/// render's totals. Brute force tests every primitive for every ray, a flat image;
+/// the BVH's work is a fraction of that and varies: more where rays meet geometry
+/// than where they pass by it.
+#[test]
+fn the_cost_aov_shows_where_the_work_goes() {
+    let mut scene = scene::default_scene(&mut Vec::new()).unwrap();
+    (scene.settings.width, scene.settings.height) = (48, 36);
+    let opts = RenderOptions {
+        aovs: common::aov::AovSet { cost: true, id: true, ..Default::default() },
+        ..Default::default()
+    };
+    let cost = |kind| {
+        let accel = AccelOptions { kind, bvh: BvhOptions::default() };
+        let out = a3_accel::render(&scene, 1, &accel, &opts).unwrap().output;
+        let cost = out.aovs.cost.unwrap();
+        let total: f64 = cost.pixels().iter().map(|&c| f64::from(c)).sum();
+        assert_eq!(total as u64, out.stats.work(), "{kind:?}: the AOV sums to the counters");
+        (cost, out.aovs.id.unwrap())
+    };
+    let (brute, _) = cost(AccelKind::None);
+    let per_ray = brute.pixels()[0];
+    assert!(per_ray > 1000.0, "the default scene has over a thousand primitives: {per_ray}");
+    assert!(brute.pixels().iter().all(|&c| c == per_ray), "brute force tests everything for every ray");
+    let (bvh, id) = cost(AccelKind::Bvh);
+    let mean = |hit: bool| {
+        let v: Vec<f32> =
+            bvh.pixels().iter().zip(id.pixels()).filter(|(_, i)| (**i >= 0.0) == hit).map(|(c, _)| *c).collect();
+        v.iter().sum::<f32>() / v.len().max(1) as f32
+    };
+    let (on_geometry, background) = (mean(true), mean(false));
+    assert!(bvh.pixels().iter().all(|&c| c >= 1.0 && c < per_ray / 4.0), "every BVH pixel costs a fraction");
+    let misses = id.pixels().iter().filter(|&&i| i < 0.0).count();
+    assert!(misses > 100, "the sky is in the picture: {misses} pixels");
+    assert!(on_geometry > background, "hits cost more ({on_geometry}) than misses ({background})");
+}
+
 /// A handful of objects costs a node test or two beyond brute force's tests.
 #[test]
 fn a_handful_of_objects_costs_a_node_test() {

@@ -105,11 +105,15 @@ fn adaptive_on_a_scene_counts_exactly_and_monotonically() {
     let scene = default_scene(64, 48);
     let mut last = 0;
     for tolerance in [1.0f32, 0.2, 0.1, 0.05, 0.02, 0.01, 0.0] {
-        let opts = RenderOptions { aovs: AovSet { density: true, ..Default::default() }, ..Default::default() };
+        let aovs = AovSet { density: true, cost: true, ..Default::default() };
+        let opts = RenderOptions { aovs, ..Default::default() };
         let out = a4(&scene, Sampling::Adaptive(Adaptive { tolerance, max_level: 2 }), &opts);
         let rays = out.stats.rays_primary;
         let density: f32 = out.aovs.density.as_ref().unwrap().pixels().iter().sum();
         assert_eq!(density as u64, rays, "density = rays at tolerance {tolerance}");
+        // The cost AOV gives every point's work to the pixel that owns the point.
+        let cost: f64 = out.aovs.cost.as_ref().unwrap().pixels().iter().map(|&c| f64::from(c)).sum();
+        assert_eq!(cost as u64, out.stats.work(), "cost = nodes + tests at tolerance {tolerance}");
         assert!(rays >= last, "tolerance {tolerance}: {rays} rays < {last}");
         assert!((65 * 49..=257 * 193).contains(&rays), "{rays}");
         last = rays;
