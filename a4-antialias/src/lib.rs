@@ -169,7 +169,7 @@ pub struct A4Antialias;
 
 impl Stage for A4Antialias {
     type Flags = SamplingFlags;
-    const IGNORES: &'static [Feature] = a3_accel::A3Accel::IGNORES;
+    const IGNORES: &'static [Feature] = &[Feature::Reflection, Feature::Refraction, Feature::Textures];
 
     fn notes(scene: &Scene, flags: &SamplingFlags) -> Vec<String> {
         let mut notes = a3_accel::A3Accel::notes(scene, &flags.accel);

@@ -187,6 +187,10 @@ fn run_info(path: &Path) -> Result<ExitCode, String> {
         c.up.to_array(),
         c.fov_degrees
     );
+    let lens = scene.settings.lens;
+    if !lens.is_pinhole() {
+        println!("lens         aperture {}, focus distance {}", lens.aperture, lens.focus_distance);
+    }
     println!("{}", SceneSummary::of(&scene));
     Ok(ExitCode::SUCCESS)
 }

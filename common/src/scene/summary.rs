@@ -33,6 +33,8 @@ pub struct SceneSummary {
     pub materials: MaterialKinds,
     /// World-space bounds of all objects: (min, max); inverted (min > max) when empty.
     pub bounds: (Vec3, Vec3),
+    /// Whether the camera has a thin lens (aperture > 0).
+    pub thin_lens: bool,
 }
 
 /// How many of the materials in use are of each kind.
@@ -64,7 +66,11 @@ impl SceneSummary {
     /// Counts what `scene` holds.
     #[must_use]
     pub fn of(scene: &Scene) -> Self {
-        let mut s = Self { bounds: (Vec3::INFINITY, Vec3::NEG_INFINITY), ..Self::default() };
+        let mut s = Self {
+            bounds: (Vec3::INFINITY, Vec3::NEG_INFINITY),
+            thin_lens: !scene.settings.lens.is_pinhole(),
+            ..Self::default()
+        };
         let mut used = vec![false; scene.materials.len()];
         for o in &scene.objects {
             used[o.material as usize] = true;
@@ -168,6 +174,8 @@ impl fmt::Display for SceneSummary {
 pub enum Feature {
     /// Lights (and with them any shading beyond flat colour): a2-shading.
     Lights,
+    /// A thin-lens camera (depth of field): a4-antialias.
+    ThinLens,
     /// Mirror reflection (kr > 0): a5-shadows-reflect.
     Reflection,
     /// Transparency and refraction (kt > 0): a6-refract.
@@ -178,13 +186,15 @@ pub enum Feature {
 
 impl Feature {
     /// Every feature, in the order of the stages that add them.
-    pub const ALL: [Feature; 4] = [Feature::Lights, Feature::Reflection, Feature::Refraction, Feature::Textures];
+    pub const ALL: [Feature; 5] =
+        [Feature::Lights, Feature::ThinLens, Feature::Reflection, Feature::Refraction, Feature::Textures];
 
     /// The stage that adds it and what it is called in a message.
     #[must_use]
     pub fn arrives_in(self) -> (&'static str, &'static str) {
         match self {
             Feature::Lights => ("a2-shading", "shading"),
+            Feature::ThinLens => ("a4-antialias", "depth of field"),
             Feature::Reflection => ("a5-shadows-reflect", "reflection"),
             Feature::Refraction => ("a6-refract", "refraction"),
             Feature::Textures => ("a7-textures", "texturing"),
@@ -196,6 +206,7 @@ impl Feature {
     pub fn count(self, s: &SceneSummary) -> (usize, &'static str) {
         match self {
             Feature::Lights => (s.lights(), "lights"),
+            Feature::ThinLens => (usize::from(s.thin_lens), "thin-lens camera"),
             Feature::Reflection => (s.materials.mirror, "mirror materials"),
             Feature::Refraction => (s.materials.glass, "transparent materials"),
             Feature::Textures => (s.materials.textured, "textured materials"),
@@ -238,5 +249,14 @@ mod tests {
             ]
         );
         assert!(ignored_features("a7-textures", &s, &[]).is_empty());
+    }
+
+    #[test]
+    fn a_thin_lens_is_reported_by_the_stages_before_a4() {
+        let mut scene = super::super::default_scene(&mut Vec::new()).unwrap();
+        assert!(!SceneSummary::of(&scene).thin_lens);
+        scene.settings.lens.aperture = 0.1;
+        let lines = ignored_features("a3-accel", &SceneSummary::of(&scene), &[Feature::ThinLens]);
+        assert_eq!(lines, ["a3-accel: ignoring 1 thin-lens camera (depth of field arrives in a4-antialias)"]);
     }
 }
