@@ -692,7 +692,7 @@ impl Aggregate for Bvh<'_> {
         let mut search = Search::new(t_max, stats);
         self.search::<false>(ray, &mut search);
         let best = search.result()?;
-        Some(resolve(&self.objects[best.hit.object as usize], best.hit, ray))
+        Some(resolve(&self.objects[best.object as usize], best, ray))
     }
 
     fn occluded(&self, ray: &Ray, t_max: f32, stats: &mut RayStats) -> bool {

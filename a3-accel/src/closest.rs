@@ -143,12 +143,14 @@ impl<'a> Search<'a> {
 
     /// The hit brute force would return: the closest candidate, or, among nearly
     /// tied ones, the winner of brute force's loop replayed in scene order.
+    /// (Taken by reference and returning only the hit: a ray's search is not moved
+    /// or copied, which on the path of every ray shows.)
     #[must_use]
-    pub fn result(mut self) -> Option<Candidate> {
+    pub fn result(&mut self) -> Option<PrimitiveHit> {
         let closest = self.closest?;
         // Alone and clearly below t_max, the closest candidate is the answer.
         if self.ties.is_empty() && band(closest.hit.t) < self.t_max {
-            return Some(closest);
+            return Some(closest.hit);
         }
         self.ties.push(closest);
         self.ties.sort_unstable_by_key(|c| c.order);
@@ -156,7 +158,7 @@ impl<'a> Search<'a> {
         for c in &self.ties {
             if c.hits_below(current) {
                 current = c.hit.t;
-                winner = Some(*c);
+                winner = Some(c.hit);
             }
         }
         winner
@@ -168,8 +170,9 @@ mod tests {
     use super::*;
     use common::ray::Ray;
 
-    fn candidate(t: f32) -> impl Fn(f32) -> Option<PrimitiveHit> {
-        move |t_max| (t < t_max).then_some(PrimitiveHit { t, object: 0, primitive: 0, b: Vec3::ZERO })
+    /// A sphere-like candidate at `t`, named by its `order` (as its primitive index).
+    fn candidate(order: u64, t: f32) -> impl Fn(f32) -> Option<PrimitiveHit> {
+        move |t_max| (t < t_max).then_some(PrimitiveHit { t, object: 0, primitive: order as u32, b: Vec3::ZERO })
     }
 
     /// The winner after offering `(order, t)` pairs in the given sequence.
@@ -177,9 +180,9 @@ mod tests {
         let mut stats = RayStats::default();
         let mut s = Search::new(t_max, &mut stats);
         for &(order, t) in offers {
-            s.offer(order, || Retest::ByDistance, candidate(t));
+            s.offer(order, || Retest::ByDistance, candidate(order, t));
         }
-        s.result().map(|c| c.order)
+        s.result().map(|h| u64::from(h.primitive))
     }
 
     #[test]
@@ -218,7 +221,7 @@ mod tests {
                 let p = [left, right][i as usize];
                 s.offer(u64::from(i), || Retest::Triangle(p, tr), kernel(p, i));
             }
-            assert_eq!(s.result().unwrap().hit.primitive, brute, "offered {offers:?}");
+            assert_eq!(s.result().unwrap().primitive, brute, "offered {offers:?}");
         }
     }
 }
