@@ -121,3 +121,75 @@ mod frame {
         });
     }
 }
+
+#[divan::bench_group(name = "slab")]
+mod slab {
+    use super::*;
+
+    #[divan::bench]
+    fn ize_conservative(b: Bencher) {
+        let (boxes, rays) = k::slab_workload();
+        b.counter(ItemsCount::new(boxes.len() * rays.len()))
+            .bench(|| k::run_slab_robust(black_box(&boxes), black_box(&rays)));
+    }
+
+    #[divan::bench]
+    fn naive(b: Bencher) {
+        let (boxes, rays) = k::slab_workload();
+        b.counter(ItemsCount::new(boxes.len() * rays.len()))
+            .bench(|| k::run_slab_naive(black_box(&boxes), black_box(&rays)));
+    }
+}
+
+/// A whole a2 frame (64 × 64, one thread, through the real render loop): a2's
+/// brute force with the robust kernels against the same pipeline over the slides'
+/// kernels (`NaiveBruteForce`), and the same frame through a3's BVH for scale.
+/// T13's target: robust ≤ 1.3 × naive per frame.
+#[divan::bench_group(name = "frame_a2_a3")]
+mod frame_a2 {
+    use common::render::RenderOptions;
+    use tests::stress::NaiveBruteForce;
+
+    use super::*;
+
+    fn options() -> RenderOptions {
+        RenderOptions { threads: Some(1), ..RenderOptions::default() }
+    }
+
+    #[divan::bench]
+    fn a2_robust(b: Bencher) {
+        let s = k::frame_scene(k::FRAME_SIZE);
+        b.bench(|| a2_shading::pipeline(&s).unwrap().render(&options()).unwrap().stats.hits_primary);
+    }
+
+    #[divan::bench]
+    fn a2_naive(b: Bencher) {
+        let s = k::frame_scene(k::FRAME_SIZE);
+        b.bench(|| {
+            let p = a2_shading::pipeline(&s).unwrap().with_aggregate(NaiveBruteForce::new(&s));
+            p.render(&options()).unwrap().stats.hits_primary
+        });
+    }
+
+    #[divan::bench]
+    fn a2_spheres_robust(b: Bencher) {
+        let s = k::frame_scene_spheres(k::FRAME_SIZE);
+        b.bench(|| a2_shading::pipeline(&s).unwrap().render(&options()).unwrap().stats.hits_primary);
+    }
+
+    #[divan::bench]
+    fn a2_spheres_naive(b: Bencher) {
+        let s = k::frame_scene_spheres(k::FRAME_SIZE);
+        b.bench(|| {
+            let p = a2_shading::pipeline(&s).unwrap().with_aggregate(NaiveBruteForce::new(&s));
+            p.render(&options()).unwrap().stats.hits_primary
+        });
+    }
+
+    #[divan::bench]
+    fn a3_robust(b: Bencher) {
+        let s = k::frame_scene(k::FRAME_SIZE);
+        let p = a3_accel::pipeline(&s, &a3_accel::BvhOptions::default()).unwrap();
+        b.bench(|| p.render(&options()).unwrap().stats.hits_primary);
+    }
+}

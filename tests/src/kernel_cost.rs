@@ -22,11 +22,24 @@
 //! | spawn, error-bound offset | 6–7.5 | 48 | T5: 0 self-hits; blind zone ≤ 9·10⁻⁶ of the size where ulp(T) ≤ 10⁻⁶·S (0.07 at T = 1e5, S = 1) |
 //! | spawn, `p + 1e-4·n` | 3–3.5 | 24 | T5: up to 50 % self-hits (S = 1e3, T = 1e4); blind 0.1 at S = 1e-3 |
 //! | spawn, `t_min = 1e-3` | 1.1–1.3 | 6.5 | T5: up to 42 % self-hits (T = 1e5); blind 1.0 at S = 1e-3 |
+//! | slab, Ize (`1 + 2γ`, sign of 1/d, NaN-dropping min/max) | 2.8–3.0 | 22.7 | T7: 0 false misses |
+//! | slab, naive | 1.9–3.0 | 23.0 | T7: 8.3 % of rim rays, ~50 % of ±0.0 rays |
 //! | a1 frame, 48², icosphere(2), watertight | 27.6 ms | | |
 //! | a1 frame, same, Cramer | 28.0 ms | | |
+//! | a2 frame, 64², 320 triangles + 2 spheres, robust | 44.8 ms | 39 383 / px | T9: invariant |
+//! | a2 frame, same, slides' kernels | 45.3 ms | 49 617 / px | T9: breaks at 2⁻¹⁰ and 1e-3 |
+//! | a2 frame, 64², 64 spheres, robust | 8.1 ms | 5 759 / px | |
+//! | a2 frame, same, slides' kernels | 3.6 ms | 5 799 / px | |
+//! | a3 frame (BVH), the 320-triangle scene | 1.5 ms | 1 695 / px | |
 //!
 //! The watertight test runs *fewer* instructions than Cramer's rule (no divisions
-//! until a hit is certain) but is branchier; per frame the two cost the same.
+//! until a hit is certain) but is branchier; per frame the two cost the same. The
+//! Ize slab test costs nothing extra per box: its factor is folded into a second
+//! inverse direction, computed once per ray. The sphere-dominated a2 frame runs the
+//! same number of instructions robust and naive but takes 2.3× the wall time robust;
+//! that time is spent in a1's brute-force loop, not in the kernel (in a tight loop
+//! over the same rays and spheres the robust kernel is as fast as the naive one) —
+//! see `docs/robustness.md`.
 
 use a1_casting::sphere::{self, Sphere};
 use a1_casting::triangle::{self, TriangleRay};
@@ -37,7 +50,14 @@ use common::render::Aggregate;
 use common::scene::Shape;
 use common::stats::RayStats;
 
-use crate::stress::{Rng, object, scene_of};
+use a1_casting::brute_force::BruteForce;
+use a2_shading::phong::Phong;
+use a3_accel::aabb::{Aabb, SlabRay};
+use common::camera::CameraSample;
+use common::render::{ImageSampler, Integrator, Pipeline, PixelCenter};
+use common::scene::Scene;
+
+use crate::stress::{NaiveBruteForce, NaiveSlabRay, Rng, object, scene_of};
 
 /// The sphere workload: a unit sphere and rays from 10, 100 and 1000 radii away,
 /// aimed within 0.9 R of the centre (every ray hits).
@@ -187,6 +207,144 @@ pub fn tests_per_call(kernel: &str) -> usize {
     match kernel {
         "sphere_robust" | "sphere_naive" => 4096,
         "triangle_watertight" | "triangle_watertight_per_test" | "triangle_cramer" => 256 * 320,
+        "slab_robust" | "slab_naive" => 256 * 256,
+        "frame_a2_robust"
+        | "frame_a2_naive"
+        | "frame_a3_robust"
+        | "frame_spheres_a2_robust"
+        | "frame_spheres_a2_naive" => (FRAME_SIZE * FRAME_SIZE) as usize,
         _ => 4096,
     }
 }
+
+/// The slab workload: 256 random boxes (a third of them flat, as the boxes of
+/// axis-aligned triangles are) and 256 rays aimed at points of their rims from 1–100
+/// box sizes away; every ray is tested against every box, as a BVH node's children
+/// are (the per-ray precompute is made once per ray, as the BVH makes it).
+#[must_use]
+pub fn slab_workload() -> (Vec<Aabb>, Vec<Ray>) {
+    let mut rng = Rng::new(1303);
+    let boxes: Vec<Aabb> = (0..256)
+        .map(|i| {
+            let lo = rng.in_cube(10.0).as_vec3();
+            let mut size = Vec3::new(rng.uniform() as f32, rng.uniform() as f32, rng.uniform() as f32);
+            if i % 3 == 0 {
+                size[i % 3] = 0.0;
+            }
+            Aabb::new(lo, lo + size)
+        })
+        .collect();
+    let rays = (0..256)
+        .map(|i| {
+            let b = boxes[i];
+            let target = Vec3::new(b.hi.x, b.lo.y + rng.uniform() as f32 * (b.hi.y - b.lo.y), b.lo.z);
+            let o = (target.as_dvec3() + rng.unit_vector() * rng.log_uniform(0.0, 2.0)).as_vec3();
+            Ray::new(o, (target - o).normalize())
+        })
+        .collect();
+    (boxes, rays)
+}
+
+/// Ize's conservative slab test ([`Aabb::hit`]); the number of boxes met.
+#[inline(never)]
+#[must_use]
+pub fn run_slab_robust(boxes: &[Aabb], rays: &[Ray]) -> usize {
+    let mut met = 0;
+    for ray in rays {
+        let slab = SlabRay::new(ray);
+        met += boxes.iter().filter(|b| b.hit(&slab, f32::INFINITY).is_some()).count();
+    }
+    met
+}
+
+/// The naive slab test ([`crate::stress::slab_hit_naive`]); the number of boxes met.
+#[inline(never)]
+#[must_use]
+pub fn run_slab_naive(boxes: &[Aabb], rays: &[Ray]) -> usize {
+    let mut met = 0;
+    for ray in rays {
+        let slab = NaiveSlabRay::new(ray);
+        met += boxes.iter().filter(|b| slab.hit(b, f32::INFINITY)).count();
+    }
+    met
+}
+
+/// The whole-frame scene: a ground quad, two spheres, a level-2 icosphere (320
+/// triangles) and a point light, `size`² pixels. Small enough for brute force to
+/// be the honest a2 configuration, large enough that intersection dominates.
+#[must_use]
+pub fn frame_scene(size: u32) -> Scene {
+    let mut scene = crate::scenes::looking_down_z(size);
+    scene.camera.eye = Vec3::new(0.0, 1.0, 5.0);
+    scene.camera.view = Vec3::new(0.0, -1.0, -5.0);
+    scene.materials[0].ks = 0.5;
+    let g = [(-4.0, -4.0), (4.0, -4.0), (4.0, 4.0), (-4.0, 4.0)].map(|(x, z)| Vec3::new(x, -1.0, z));
+    let mut mesh = common::scene::generate::icosphere(2);
+    for p in &mut mesh.positions {
+        *p = *p * 0.7 + Vec3::new(0.9, -0.3, 0.0);
+    }
+    scene.objects = vec![
+        object(Shape::Triangle { vertices: [g[0], g[2], g[1]] }),
+        object(Shape::Triangle { vertices: [g[0], g[3], g[2]] }),
+        object(Shape::Sphere { center: Vec3::new(-1.0, -0.2, 0.0), radius: 0.8 }),
+        object(Shape::Sphere { center: Vec3::new(0.2, 0.6, -2.0), radius: 0.5 }),
+        object(Shape::Mesh(std::sync::Arc::new(mesh))),
+    ];
+    scene.lights = vec![crate::scenes::white_point_light(Vec3::new(2.0, 4.0, 3.0))];
+    scene
+}
+
+/// The sphere-only whole-frame scene: the ground quad and an 8 × 8 grid of
+/// spheres, so that the sphere kernel (the robust variant costs 1.4× the naive one
+/// in instructions) dominates instead of the triangle kernel.
+#[must_use]
+pub fn frame_scene_spheres(size: u32) -> Scene {
+    let mut scene = frame_scene(size);
+    scene.objects.truncate(2);
+    for i in 0..64 {
+        let (x, z) = ((i % 8) as f32 - 3.5, (i / 8) as f32 - 6.0);
+        scene.objects.push(object(Shape::Sphere { center: Vec3::new(0.7 * x, -0.7, 0.7 * z), radius: 0.3 }));
+    }
+    scene
+}
+
+/// Every pixel centre of `p`'s frame traced on this thread (the render loop minus
+/// its thread pool, so that callgrind, which collects per thread, sees it all);
+/// a checksum of the pixels.
+fn trace_frame<A: Aggregate, S: ImageSampler, I: Integrator<A>>(p: &Pipeline<'_, A, S, I>) -> f32 {
+    let mut stats = RayStats::default();
+    let mut sum = 0.0;
+    for k in 0..p.camera.height() {
+        for j in 0..p.camera.width() {
+            sum += p.trace_primary(CameraSample::at(j as f32, k as f32), &mut stats).x;
+        }
+    }
+    sum
+}
+
+/// An a2 frame (brute force, Phong) with the robust kernels: watertight
+/// triangles, the RTG ch. 7 sphere.
+#[inline(never)]
+#[must_use]
+pub fn run_frame_a2_robust(p: &Pipeline<'_, BruteForce<'_>, PixelCenter, Phong>) -> f32 {
+    trace_frame(p)
+}
+
+/// The same a2 frame over the slides' kernels ([`NaiveBruteForce`]: Cramer's rule
+/// with fixed ε, the algebraic quadratic).
+#[inline(never)]
+#[must_use]
+pub fn run_frame_a2_naive(p: &Pipeline<'_, NaiveBruteForce<'_>, PixelCenter, Phong>) -> f32 {
+    trace_frame(p)
+}
+
+/// The same frame through a3's BVH (robust kernels and slab test); for scale: the
+/// BVH has no naive variant to plug in (see `docs/robustness.md`).
+#[inline(never)]
+#[must_use]
+pub fn run_frame_a3_robust(p: &Pipeline<'_, a3_accel::Bvh<'_>, PixelCenter, Phong>) -> f32 {
+    trace_frame(p)
+}
+
+/// The side of the whole-frame benchmark's square image.
+pub const FRAME_SIZE: u32 = 64;

@@ -96,8 +96,7 @@ fn t1(mesh_name: &str, radius: f64, center: DVec3, seed: u64, naive_fails: bool)
     let scene = mesh_scene(icosphere(radius, center));
     let (edge, vertex) = aimed_rays(radius, center, seed);
     assert_watertight("brute force", &BruteForce::new(&scene), mesh_name, &edge, &vertex);
-    // The BVH (a3) joins with one line:
-    // assert_watertight("BVH", &a3_accel::Bvh::new(&scene, &Default::default()), mesh_name, &edge, &vertex);
+    // Through the BVH (a3), at the full ray counts: robustness_bvh.rs.
 
     let naive = CramerBruteForce::new(&scene);
     let (edge, vertex) = (&edge[..NAIVE_EDGE_RAYS], &vertex[..NAIVE_VERTEX_RAYS]);
