@@ -30,13 +30,23 @@ impl<'s> BruteForce<'s> {
         let mut closest: Option<PrimitiveHit> = None;
         let mut t_max = t_max;
         for (index, object) in self.objects.iter().enumerate() {
-            // In the object's own space; t keeps its meaning (see `Transform`).
-            let local = object.transform.as_ref().map_or(*ray, |t| t.ray_to_object(ray));
+            // In the object's own space; t keeps its meaning (see `Transform`). The ray
+            // is borrowed, not copied, when there is no transform: a copy written to
+            // the stack for every object and read straight back stalled the loads
+            // (store-to-load forwarding) and cost 2.5× the time of the sphere tests.
+            let transformed;
+            let local = match &object.transform {
+                None => ray,
+                Some(t) => {
+                    transformed = t.ray_to_object(ray);
+                    &transformed
+                }
+            };
             let id = index as u32;
             match &object.shape {
                 Shape::Sphere { center, radius } => {
                     stats.primitive_tests += 1;
-                    if let Some(t) = (Sphere { center: *center, radius: *radius }).intersect(&local, t_max) {
+                    if let Some(t) = (Sphere { center: *center, radius: *radius }).intersect(local, t_max) {
                         t_max = t;
                         closest = Some(PrimitiveHit { t, object: id, primitive: 0, b: Default::default() });
                     }
@@ -44,23 +54,30 @@ impl<'s> BruteForce<'s> {
                 Shape::Cone { base, base_radius, apex, apex_radius, capped } => {
                     stats.primitive_tests += 1;
                     let cone = Cone::new(*base, *base_radius, *apex, *apex_radius, *capped);
-                    if let Some((t, part)) = cone.intersect(&local, t_max) {
+                    if let Some((t, part)) = cone.intersect(local, t_max) {
                         t_max = t;
                         closest = Some(PrimitiveHit { t, object: id, primitive: part as u32, b: Default::default() });
                     }
                 }
                 Shape::Triangle { vertices } => {
                     stats.primitive_tests += 1;
-                    if let Some(h) = triangle::intersect(*vertices, &TriangleRay::new(&local), t_max) {
+                    if let Some(h) = triangle::intersect(*vertices, &TriangleRay::new(local), t_max) {
                         t_max = h.t;
                         closest = Some(PrimitiveHit { t: h.t, object: id, primitive: 0, b: h.b });
                     }
                 }
                 Shape::Mesh(mesh) => {
-                    let tri_ray = TriangleRay::new(&local);
+                    let tri_ray = TriangleRay::new(local);
                     for (i, tri) in mesh.triangles.iter().enumerate() {
                         stats.primitive_tests += 1;
-                        let p = tri.map(|v| mesh.positions[v as usize]);
+                        // Element by element, not `tri.map(..)`: the array then stays in
+                        // registers instead of being copied through the stack, where its
+                        // narrow stores and wide reloads stalled (store-to-load forwarding).
+                        let p = [
+                            mesh.positions[tri[0] as usize],
+                            mesh.positions[tri[1] as usize],
+                            mesh.positions[tri[2] as usize],
+                        ];
                         if let Some(h) = triangle::intersect(p, &tri_ray, t_max) {
                             t_max = h.t;
                             closest = Some(PrimitiveHit { t: h.t, object: id, primitive: i as u32, b: h.b });

@@ -28,9 +28,25 @@
 //! so the subtraction happens at the scale of r, not of |f|. The roots use the
 //! stable pair q = −(b/2 + sign(b)·√(a·Δ')), t₀ = c'/q, t₁ = q/a, which never
 //! subtracts nearly equal numbers.
+//!
+//! # Clear misses first
+//!
+//! l needs a division, and the hit-or-miss branch waits for it: in a loop over many
+//! spheres (brute force) a mispredicted branch then costs the division's latency
+//! too, which made the robust frame 3.5× slower than the naive one with the same
+//! instruction count. So the slides' discriminant Δ' = (b/2)² − a·c', which needs no
+//! division, first rejects the rays that clearly miss: those with
+//! Δ' < −2⁻¹⁰·a·(f·f + r²). Its rounding error, and the robust form's, are a few ulps
+//! of a·(f·f + r²), some 2¹⁰ times smaller than that margin, so a ray this rejects
+//! is one the robust form rejects too: the results are unchanged, bit for bit;
+//! rays near the silhouette (and NaN or infinite ones) go on to the robust form.
 
 use common::math::{Vec2, Vec3, gamma};
 use common::ray::Ray;
+
+/// The margin, relative to a·(f·f + r²), below which the slides' discriminant
+/// proves a miss (2⁻¹⁰; see the module documentation).
+const CLEAR_MISS: f32 = 1.0 / 1024.0;
 
 /// A sphere in the space its ray is given in.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -78,7 +94,12 @@ impl Sphere {
         let d = ray.dir;
         let a = d.dot(d);
         let half_b = f.dot(d);
-        let c = f.dot(f) - self.radius * self.radius;
+        let (ff, rr) = (f.dot(f), self.radius * self.radius);
+        let c = ff - rr;
+        // A clear miss, decided without dividing (see the module documentation).
+        if half_b * half_b - a * c < -CLEAR_MISS * a * (ff + rr) {
+            return None;
+        }
         // Δ/4a = r² − |l|², with l the closest-approach vector. (pbrt-v4 writes it
         // (r − |l|)(r + |l|); that costs a square root more and measured no better
         // in the T4 sweep: both are within 2.6 scaled ulps.)
@@ -133,6 +154,7 @@ impl Sphere {
 /// **Teaching baseline only, not on the render path**: it shows how precision is
 /// lost for small, distant spheres and for ray origins near the surface.
 #[must_use]
+#[inline]
 pub fn intersect_naive(sphere: &Sphere, ray: &Ray, t_max: f32) -> Option<f32> {
     let f = ray.origin - sphere.center;
     let a = ray.dir.dot(ray.dir);

@@ -176,7 +176,7 @@ pub fn intersect(p: [Vec3; 3], ray: &TriangleRay, t_max: f32) -> Option<Triangle
     let hit = if t > delta_t {
         TriangleHit { t, b: Vec3::new(u, v, w) * inv_det }
     } else if t >= -delta_t {
-        certify_in_f64(p, ray, t_max)? // rare, so cheap
+        certify_in_f64(p[0], p[1], p[2], ray, t_max)? // rare, so cheap
     } else {
         return None; // certainly behind the origin
     };
@@ -192,9 +192,13 @@ pub fn intersect(p: [Vec3; 3], ray: &TriangleRay, t_max: f32) -> Option<Triangle
 /// The candidate hit of [`intersect`] recomputed in `f64` (same frame, same
 /// formulas, f64's unit roundoff in the bound δt), for when the `f32` bound cannot
 /// show that t > 0. Accepted only if t > δt in f64 and 0 < t ≤ `t_max` in f32.
+///
+/// (The vertices come one by one: an array argument of an out-of-line function
+/// makes the caller keep `p` in memory on every test, not only in this rare case.)
 #[cold]
 #[inline(never)]
-fn certify_in_f64(p: [Vec3; 3], ray: &TriangleRay, t_max: f32) -> Option<TriangleHit> {
+fn certify_in_f64(p0: Vec3, p1: Vec3, p2: Vec3, ray: &TriangleRay, t_max: f32) -> Option<TriangleHit> {
+    let p = [p0, p1, p2];
     let gamma64 = |n: f64| {
         let nu = n * f64::EPSILON * 0.5;
         nu / (1.0 - nu)
@@ -228,7 +232,7 @@ fn certify_in_f64(p: [Vec3; 3], ray: &TriangleRay, t_max: f32) -> Option<Triangl
 /// is exactly 0 is a difference of two equal products, which round equally: so
 /// every zero-area triangle is caught. A non-zero one is reported only if its area
 /// is below `f64` rounding, where no normal could be computed anyway.
-#[inline(never)]
+#[inline]
 #[must_use]
 pub fn has_zero_area(p: [Vec3; 3]) -> bool {
     let [a, b, c] = p.map(Vec3::as_dvec3);
@@ -248,6 +252,7 @@ pub fn hit_point(p: [Vec3; 3], b: Vec3) -> (Vec3, Vec3) {
 /// `t > 1e-4`). **Teaching baseline only, not on the render path**: it leaks rays
 /// through shared edges and vanishes at small scales.
 #[must_use]
+#[inline]
 pub fn intersect_cramer(p: [Vec3; 3], ray: &Ray, t_max: f32) -> Option<TriangleHit> {
     let det3 = |c0: Vec3, c1: Vec3, c2: Vec3| c0.dot(c1.cross(c2));
     let (ab, ac, ao) = (p[0] - p[1], p[0] - p[2], p[0] - ray.origin);
