@@ -34,47 +34,21 @@ use common::render::Aggregate;
 use common::scene::Shape;
 use common::stats::RayStats;
 use tests::stress::{
-    CramerBruteForce, Rng, count_fall_through, edges, icosphere, mesh_scene, object, percent, scene_of,
+    CramerBruteForce, Rng, aimed_rays, count_fall_through, icosphere, mesh_scene, object, percent, scene_of,
 };
 
 // ---------------------------------------------------------------------------
 // T1: watertightness
 // ---------------------------------------------------------------------------
 
-/// Edge-aimed and vertex-aimed rays per mesh: half of robustness.md's proposal
-/// (10⁵ + 2.5·10⁴), to keep the suite within its time budget on two cores (brute
-/// force tests every ray against all 1280 triangles); still 2.5× the counts at
-/// which robustness.md measured the naive tests failing 5–10 % of the time.
-const EDGE_RAYS: usize = 50_000;
-const VERTEX_RAYS: usize = 12_500;
+/// Edge-aimed and vertex-aimed rays per mesh: robustness.md's proposal (10⁵ +
+/// 2.5·10⁴), 5× the counts at which it measured the naive tests failing 5–10 % of
+/// the time (brute force tests each against all 1280 triangles: a few seconds).
+const EDGE_RAYS: usize = 100_000;
+const VERTEX_RAYS: usize = 25_000;
 /// Of those, how many the (slower, non-robust) negative control traces.
 const NAIVE_EDGE_RAYS: usize = 10_000;
 const NAIVE_VERTEX_RAYS: usize = 2_500;
-
-/// Rays from uniform points of the inner cube |x − c| ≤ 0.29 R (inside the mesh)
-/// to f32 points `a + s(b − a)` on random edges, and to random vertices.
-fn aimed_rays(radius: f64, center: DVec3, seed: u64) -> (Vec<Ray>, Vec<Ray>) {
-    let mesh = icosphere(radius, center);
-    let edges = edges(&mesh);
-    let mut rng = Rng::new(seed);
-    let origin = |rng: &mut Rng| (center + rng.in_cube(0.29 * radius)).as_vec3();
-    let edge_rays = (0..EDGE_RAYS)
-        .map(|_| {
-            let [a, b] = edges[rng.below(edges.len())].map(|i| mesh.positions[i as usize]);
-            let s = rng.uniform() as f32;
-            let o = origin(&mut rng);
-            Ray::new(o, (a + s * (b - a)) - o)
-        })
-        .collect();
-    let vertex_rays = (0..VERTEX_RAYS)
-        .map(|_| {
-            let v = mesh.positions[rng.below(mesh.positions.len())];
-            let o = origin(&mut rng);
-            Ray::new(o, v - o)
-        })
-        .collect();
-    (edge_rays, vertex_rays)
-}
 
 /// T1's check on any aggregate over the closed mesh: every ray hits.
 fn assert_watertight<A: Aggregate>(aggregate_name: &str, aggregate: &A, mesh: &str, edge: &[Ray], vertex: &[Ray]) {
@@ -93,8 +67,9 @@ fn assert_watertight<A: Aggregate>(aggregate_name: &str, aggregate: &A, mesh: &s
 /// significant bits relative to their differences, which is why T1 also has meshes
 /// at the origin).
 fn t1(mesh_name: &str, radius: f64, center: DVec3, seed: u64, naive_fails: bool) {
-    let scene = mesh_scene(icosphere(radius, center));
-    let (edge, vertex) = aimed_rays(radius, center, seed);
+    let mesh = icosphere(radius, center);
+    let (edge, vertex) = aimed_rays(&mesh, radius, center, (EDGE_RAYS, VERTEX_RAYS), seed);
+    let scene = mesh_scene(mesh);
     assert_watertight("brute force", &BruteForce::new(&scene), mesh_name, &edge, &vertex);
     // Through the BVH (a3), at the full ray counts: robustness_bvh.rs.
 
