@@ -40,6 +40,11 @@
 //! of a·(f·f + r²), some 2¹⁰ times smaller than that margin, so a ray this rejects
 //! is one the robust form rejects too: the results are unchanged, bit for bit;
 //! rays near the silhouette (and NaN or infinite ones) go on to the robust form.
+//! "A few ulps" needs normal numbers: a subnormal product's error is absolute
+//! (2⁻¹⁴⁹), not relative. So the early-out is skipped unless a and f·f + r² are
+//! both at least 2⁻⁶⁰ (then the margin is at least 2⁻¹³⁰, far above 2⁻¹⁴⁹); below
+//! that — a direction shrunk by a transform of scale 10¹⁸, a sphere of radius
+//! 10⁻¹⁸ around the origin — only the robust form decides.
 
 use common::math::{Vec2, Vec3, gamma};
 use common::ray::Ray;
@@ -47,6 +52,10 @@ use common::ray::Ray;
 /// The margin, relative to a·(f·f + r²), below which the slides' discriminant
 /// proves a miss (2⁻¹⁰; see the module documentation).
 const CLEAR_MISS: f32 = 1.0 / 1024.0;
+
+/// The smallest a = d·d and f·f + r² for which the early-out is used (2⁻⁶⁰), so
+/// that all its products are normal numbers.
+const CLEAR_MISS_MIN: f32 = 1.0 / (1u64 << 60) as f32;
 
 /// A sphere in the space its ray is given in.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -97,7 +106,8 @@ impl Sphere {
         let (ff, rr) = (f.dot(f), self.radius * self.radius);
         let c = ff - rr;
         // A clear miss, decided without dividing (see the module documentation).
-        if half_b * half_b - a * c < -CLEAR_MISS * a * (ff + rr) {
+        let normal_range = a >= CLEAR_MISS_MIN && ff + rr >= CLEAR_MISS_MIN;
+        if normal_range && half_b * half_b - a * c < -CLEAR_MISS * a * (ff + rr) {
             return None;
         }
         // Δ/4a = r² − |l|², with l the closest-approach vector. (pbrt-v4 writes it
@@ -171,6 +181,26 @@ pub fn intersect_naive(sphere: &Sphere, ray: &Ray, t_max: f32) -> Option<f32> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The early-out must not reject hits when a = d·d is subnormal: a direction
+    /// of length 2⁻⁷² (what a transform of scale 5·10²¹ makes of a unit one). With
+    /// the early-out applied there, every one of these hits was lost.
+    #[test]
+    fn tiny_directions_keep_their_hits() {
+        let sphere = unit();
+        let origin = Vec3::new(0.0, 0.37, -3.0);
+        let tiny = 1.0 / (1u128 << 72) as f32;
+        let (mut unit_hits, mut tiny_hits) = (0, 0);
+        for i in 0..200 {
+            for j in 0..200 {
+                let d = Vec3::new(i as f32 / 200.0 - 0.5, j as f32 / 200.0 - 0.6, 1.0);
+                unit_hits += usize::from(sphere.intersect(&Ray::new(origin, d), f32::INFINITY).is_some());
+                tiny_hits += usize::from(sphere.intersect(&Ray::new(origin, d * tiny), f32::INFINITY).is_some());
+            }
+        }
+        assert!(unit_hits > 5000, "{unit_hits}");
+        assert!(tiny_hits * 100 >= unit_hits * 99, "{tiny_hits} of {unit_hits} hits kept");
+    }
 
     fn unit() -> Sphere {
         Sphere { center: Vec3::ZERO, radius: 1.0 }

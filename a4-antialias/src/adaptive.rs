@@ -53,7 +53,8 @@ struct Grid {
     width: usize,
     colors: Vec<Rgb>,
     traced: Vec<bool>,
-    /// Traversal work of each traced point (see `RayStats::work`), for the cost AOV.
+    /// Traversal work of each traced point (see `RayStats::work`), for the cost AOV
+    /// (saturating at `u32::MAX`, four billion node visits and tests for one ray).
     work: Vec<u32>,
 }
 
@@ -151,18 +152,20 @@ impl ImageSampler for Adaptive {
                 *px = self.square_color(&grid, j * scale, k * scale, scale);
             }
         });
-        let mut density = Channel::filled(width, height, 0.0);
-        let mut work = Channel::filled(width, height, 0.0);
+        // Counted in integers, converted once: exact up to 2²⁴ per pixel.
+        let (mut rays, mut work) = (vec![0u64; w * h], vec![0u64; w * h]);
         for y in 0..gh {
             for x in 0..gw {
                 if grid.traced[y * gw + x] {
-                    let (j, k) = ((x / scale).min(w - 1) as u32, (y / scale).min(h - 1) as u32);
-                    density.set(j, k, density.get(j, k) + 1.0);
-                    work.set(j, k, work.get(j, k) + grid.work[y * gw + x] as f32);
+                    let pixel = (y / scale).min(h - 1) * w + (x / scale).min(w - 1);
+                    rays[pixel] += 1;
+                    work[pixel] += u64::from(grid.work[y * gw + x]);
                 }
             }
         }
-        SampledImage { image, stats, rays_per_pixel: density, work_per_pixel: work }
+        let channel =
+            |counts: Vec<u64>| Channel::from_pixels(width, height, counts.into_iter().map(|n| n as f32).collect());
+        SampledImage { image, stats, rays_per_pixel: channel(rays), work_per_pixel: channel(work) }
     }
 }
 

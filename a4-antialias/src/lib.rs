@@ -123,7 +123,8 @@ pub struct SamplingFlags {
     /// Thin-lens aperture (lens diameter, scene units), overriding the scene's; 0 is the pinhole.
     #[arg(long)]
     pub aperture: Option<f32>,
-    /// Distance of the plane of focus along the view, overriding the scene's.
+    /// Distance of the plane of focus along the view, overriding the scene's (whose
+    /// default is the distance to its `look_at` point, else 1).
     #[arg(long)]
     pub focus_distance: Option<f32>,
 }

@@ -7,7 +7,8 @@
 //! * `density`: how many primary rays the pixel's sampler traced (a4's adaptive
 //!   supersampling shows where it refined), summing to the render's primary rays;
 //! * `cost`: the traversal work of the pixel's rays — nodes visited plus primitives
-//!   tested, over all its rays of every kind — summing to the render's totals (with
+//!   tested, over all its rays of every kind — summing to the render's totals (exact
+//!   up to 2²⁴ per pixel, as f32 is; with
 //!   brute force it is the primitive count times the rays; a3's BVH shows where the
 //!   work goes: silhouettes, grazing floors, dense clusters).
 //!

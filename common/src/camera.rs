@@ -82,7 +82,7 @@ impl ThinLens {
             return Err(format!("lens aperture {} must be a finite number ≥ 0", self.aperture));
         }
         if !(self.focus_distance > 0.0 && self.focus_distance.is_finite()) {
-            return Err(format!("focus distance {} must be positive", self.focus_distance));
+            return Err(format!("focus distance {} must be a finite number > 0", self.focus_distance));
         }
         Ok(())
     }

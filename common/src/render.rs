@@ -90,7 +90,8 @@ pub struct SampledImage {
     /// Primary rays traced for each pixel (they sum to `stats.rays_primary`).
     pub rays_per_pixel: Channel,
     /// Traversal work of each pixel's rays, of every kind: nodes visited plus
-    /// primitives tested (they sum to `stats.work()`).
+    /// primitives tested (they sum to `stats.work()`; an f32 is exact up to 2²⁴ per
+    /// pixel, which brute force on big meshes with many samples can pass).
     pub work_per_pixel: Channel,
 }
 

@@ -502,23 +502,29 @@ impl<F: Fn(Range<usize>, String) -> SceneError> Builder<'_, F> {
     }
 
     /// The camera's thin lens: `aperture` (≥ 0, default 0: the pinhole) and
-    /// `focus_distance` (> 0, default the distance from the eye to `look_at`).
+    /// `focus_distance` (> 0, default the distance from the eye to `look_at`). The
+    /// focus distance is kept even for the pinhole, so that a4's `--aperture` focuses
+    /// where the scene says.
     fn lens(&self, c: &RawCamera) -> Result<ThinLens, SceneError> {
+        let focus = match (&c.focus_distance, c.look_at) {
+            (Some(f), _) => Some(check_focus(f).map_err(|m| (self.at)(f.span(), m))?),
+            (None, Some(at)) => Some((at.0 - c.eye.0).length()).filter(|d| *d > 0.0 && d.is_finite()),
+            (None, None) => None,
+        };
         let Some(aperture) = &c.aperture else {
-            if let Some(f) = &c.focus_distance {
-                check_focus(f).map_err(|m| (self.at)(f.span(), m))?;
-            }
-            return Ok(ThinLens::PINHOLE);
+            return Ok(ThinLens {
+                focus_distance: focus.unwrap_or(ThinLens::PINHOLE.focus_distance),
+                ..ThinLens::PINHOLE
+            });
         };
         let a = aperture.get_ref().0;
         if a < 0.0 {
             return Err((self.at)(aperture.span(), format!("camera aperture must be ≥ 0, not {a}")));
         }
-        let focus_distance = match (&c.focus_distance, c.look_at) {
-            (Some(f), _) => check_focus(f).map_err(|m| (self.at)(f.span(), m))?,
-            (None, Some(at)) => (at.0 - c.eye.0).length(),
-            (None, None) if a == 0.0 => ThinLens::PINHOLE.focus_distance,
-            (None, None) => {
+        let focus_distance = match focus {
+            Some(f) => f,
+            None if a == 0.0 => ThinLens::PINHOLE.focus_distance,
+            None => {
                 return Err((self.at)(
                     aperture.span(),
                     "camera aperture needs a `focus_distance` (or a `look_at` point to focus on)".into(),
@@ -856,8 +862,10 @@ mod tests {
     #[test]
     fn the_thin_lens_keys() {
         let scene = parse_ok(CAMERA);
-        assert_eq!(scene.settings.lens, ThinLens::PINHOLE);
+        // A pinhole, whose focus distance is kept (look_at's) for a4's --aperture.
+        assert_eq!(scene.settings.lens, ThinLens { aperture: 0.0, focus_distance: 5.0 });
         let lens = |extra: &str| parse_ok(&format!("{CAMERA}{extra}")).settings.lens;
+        assert_eq!(lens("focus_distance = 3\n"), ThinLens { aperture: 0.0, focus_distance: 3.0 });
         assert_eq!(lens("aperture = 0.25\n"), ThinLens { aperture: 0.25, focus_distance: 5.0 }, "focus at look_at");
         assert_eq!(lens("aperture = 0.25\nfocus_distance = 2\n"), ThinLens { aperture: 0.25, focus_distance: 2.0 });
         assert!(lens("aperture = 0\n").is_pinhole());
