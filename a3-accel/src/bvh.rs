@@ -332,9 +332,9 @@ impl<'s> Bvh<'s> {
             if t.is_empty() {
                 continue;
             }
-            let bounds = world_bounds(&t.bounds, object.transform.as_ref(), scene.camera.eye);
+            let bounds = world_bounds(&t.bounds, object.transform.as_deref(), scene.camera.eye);
             top_items.push((Primitive::Instance(instances.len() as u32), PrimId { object: id, index: 0 }, bounds));
-            instances.push(Instance { object: id, tree, transform: object.transform });
+            instances.push(Instance { object: id, tree, transform: object.transform.as_deref().copied() });
         }
         Self {
             objects,

@@ -119,8 +119,8 @@ fn scene_with(objects: Vec<Object>) -> Scene {
     }
 }
 
-fn transform(m: DMat4) -> Option<Transform> {
-    Some(Transform::new(m).unwrap())
+fn transform(m: DMat4) -> Option<Box<Transform>> {
+    Some(Box::new(Transform::new(m).unwrap()))
 }
 
 /// Non-uniform scale: the unit sphere scaled ×2 along x is an ellipsoid whose

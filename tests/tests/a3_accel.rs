@@ -387,8 +387,8 @@ fn a_handful_of_objects_costs_a_node_test() {
     assert!(a3.primitive_tests <= a2.primitive_tests);
 }
 
-fn transform(m: DMat4) -> Option<Transform> {
-    Some(Transform::new(m).unwrap())
+fn transform(m: DMat4) -> Option<Box<Transform>> {
+    Some(Box::new(Transform::new(m).unwrap()))
 }
 
 /// The world-from-object matrix of instance `i` of a ring of `n`.
@@ -429,7 +429,7 @@ fn instances_render_like_the_flattened_mesh() {
         .objects
         .iter()
         .map(|o| {
-            let m = o.transform.unwrap().world_from_object;
+            let m = o.transform.as_ref().unwrap().world_from_object;
             let positions = mesh.positions.iter().map(|p| m.transform_point3(*p)).collect();
             Object { transform: None, shape: Shape::Mesh(Arc::new(Mesh { positions, ..(*mesh).clone() })), ..o.clone() }
         })

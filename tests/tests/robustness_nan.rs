@@ -134,7 +134,7 @@ fn t8_invalid_rays_through_every_kernel() {
         object(Shape::Mesh(Arc::new(common::scene::generate::icosphere(1)))),
         object(Shape::Sphere { center: Vec3::ZERO, radius: 1.0 }),
     ];
-    objects[4].transform = Some(moved);
+    objects[4].transform = Some(Box::new(moved));
     let scene = scene_of(objects);
     let bf = BruteForce::new(&scene);
     let mut stats = RayStats::default();

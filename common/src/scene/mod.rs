@@ -166,8 +166,9 @@ pub struct Object {
     pub shape: Shape,
     /// Index into [`Scene::materials`] (a mesh may override it per triangle).
     pub material: u32,
-    /// Object → world; `None` is the identity.
-    pub transform: Option<Transform>,
+    /// Object → world; `None` is the identity. Boxed: a `Transform` is 164 bytes,
+    /// which every sphere of a scene without transforms would otherwise carry.
+    pub transform: Option<Box<Transform>>,
 }
 
 /// The kinds of geometry.

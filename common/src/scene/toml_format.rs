@@ -641,7 +641,7 @@ impl<F: Fn(Range<usize>, String) -> SceneError> Builder<'_, F> {
                     .transpose()?
             }
         };
-        Ok(Object { name: o.name.clone(), shape, material, transform })
+        Ok(Object { name: o.name.clone(), shape, material, transform: transform.map(Box::new) })
     }
 
     /// Loads (once) the mesh file of `raw`. With `file_materials`, the file's own
@@ -846,13 +846,13 @@ mod tests {
             "{CAMERA}\n[[objects]]\nsphere = {{ center = [0, 0, 0], radius = 1 }}\n\
              transform = [{{ translate = [1, 0, 0] }}, {{ rotate = {{ axis = [0, 0, 1], degrees = 90 }} }}, {{ scale = 2 }}]\n"
         ));
-        let t = scene.objects[0].transform.unwrap();
+        let t = *scene.objects[0].transform.clone().unwrap();
         // (0,0,0) → translate (1,0,0) → rotate 90° about z (0,1,0) → scale (0,2,0).
         assert!((t.point_to_world(Vec3::ZERO) - Vec3::new(0.0, 2.0, 0.0)).length() < 1e-6);
         let m = parse_ok(&format!(
             "{CAMERA}\n[[objects]]\nsphere = {{ center = [0, 0, 0], radius = 1 }}\ntransform = [{{ matrix = [[1, 0, 0, 3], [0, 1, 0, 0], [0, 0, 1, 0]] }}]\n"
         ));
-        assert_eq!(m.objects[0].transform.unwrap().point_to_world(Vec3::ZERO), Vec3::new(3.0, 0.0, 0.0));
+        assert_eq!(m.objects[0].transform.as_ref().unwrap().point_to_world(Vec3::ZERO), Vec3::new(3.0, 0.0, 0.0));
         let e = parse_err(&format!(
             "{CAMERA}\n[[objects]]\nsphere = {{ center = [0, 0, 0], radius = 1 }}\ntransform = [{{ scale = [1, 0, 1] }}]\n"
         ));
