@@ -119,25 +119,16 @@ impl AovBuffers {
     /// When a file cannot be written.
     pub fn write_beside(&self, output: &Path) -> Result<Vec<PathBuf>, ImageError> {
         let mut written = Vec::new();
-        if let Some(d) = &self.depth {
-            written.push(aov_path(output, "depth"));
-            d.write_exr(&written[written.len() - 1])?;
-        }
         if let Some(n) = &self.normal {
             written.push(aov_path(output, "normal"));
             n.write_exr(&written[written.len() - 1])?;
         }
-        if let Some(id) = &self.id {
-            written.push(aov_path(output, "id"));
-            id.write_exr(&written[written.len() - 1])?;
-        }
-        if let Some(density) = &self.density {
-            written.push(aov_path(output, "density"));
-            density.write_exr(&written[written.len() - 1])?;
-        }
-        if let Some(cost) = &self.cost {
-            written.push(aov_path(output, "cost"));
-            cost.write_exr(&written[written.len() - 1])?;
+        let channels = [("depth", &self.depth), ("id", &self.id), ("density", &self.density), ("cost", &self.cost)];
+        for (name, channel) in channels {
+            if let Some(c) = channel {
+                written.push(aov_path(output, name));
+                c.write_exr(&written[written.len() - 1])?;
+            }
         }
         Ok(written)
     }
