@@ -135,7 +135,7 @@ fn run(args: &Args) -> Result<(), String> {
 }
 
 fn uniform(kind: SamplerKind, spp: u32) -> Sampling {
-    Sampling::Uniform(Supersampler { kind, spp, filter: Filter::new(FilterKind::Box) })
+    Sampling::Uniform(Supersampler { kind, spp, filter: Filter::new(FilterKind::Box), lens: false })
 }
 
 fn render(scene: &Scene, sampling: &Sampling, threads: Option<usize>) -> Result<RenderOutput, String> {

@@ -48,7 +48,12 @@ pub enum Sampling {
 impl Default for Sampling {
     /// One regular (centre) sample, box filter: a3's image.
     fn default() -> Self {
-        Sampling::Uniform(Supersampler { kind: SamplerKind::Regular, spp: 1, filter: Filter::new(FilterKind::Box) })
+        Sampling::Uniform(Supersampler {
+            kind: SamplerKind::Regular,
+            spp: 1,
+            filter: Filter::new(FilterKind::Box),
+            lens: false,
+        })
     }
 }
 
@@ -72,19 +77,20 @@ pub fn render(
     opts: &RenderOptions,
 ) -> Result<StageOutput, String> {
     let scene = a2_shading::prepare(scene, downsample);
+    let with_lens = !scene.settings.lens.is_pinhole();
     let start = Instant::now();
     let mut output = match accel.kind {
         AccelKind::None => {
             let p = a2_shading::pipeline(&scene)?.with_lens(scene.settings.lens)?;
             match *sampling {
-                Sampling::Uniform(s) => run(p.with_sampler(s), opts)?,
+                Sampling::Uniform(s) => run(p.with_sampler(Supersampler { lens: with_lens, ..s }), opts)?,
                 Sampling::Adaptive(s) => run(p.with_sampler(s), opts)?,
             }
         }
         AccelKind::Bvh => {
             let p = a3_accel::pipeline(&scene, &accel.bvh)?.with_lens(scene.settings.lens)?;
             match *sampling {
-                Sampling::Uniform(s) => run(p.with_sampler(s), opts)?,
+                Sampling::Uniform(s) => run(p.with_sampler(Supersampler { lens: with_lens, ..s }), opts)?,
                 Sampling::Adaptive(s) => run(p.with_sampler(s), opts)?,
             }
         }
@@ -149,7 +155,7 @@ impl SamplingFlags {
             }
             filter.radius = r;
         }
-        Ok(Sampling::Uniform(Supersampler { kind: self.sampler, spp: self.spp, filter }))
+        Ok(Sampling::Uniform(Supersampler { kind: self.sampler, spp: self.spp, filter, lens: false }))
     }
 
     /// The scene's lens with `--aperture` and `--focus-distance` applied.

@@ -33,7 +33,7 @@ fn default_scene(w: u32, h: u32) -> Scene {
 }
 
 fn uniform(kind: SamplerKind, spp: u32, filter: FilterKind) -> Sampling {
-    Sampling::Uniform(Supersampler { kind, spp, filter: Filter::new(filter) })
+    Sampling::Uniform(Supersampler { kind, spp, filter: Filter::new(filter), lens: false })
 }
 
 fn bits(image: &common::image::Image) -> Vec<u32> {
@@ -136,7 +136,7 @@ fn density_of_uniform_sampling_is_the_sample_count() {
 fn filters_are_normalised() {
     for kind in SamplerKind::ALL {
         for filter in [FilterKind::Box, FilterKind::Tent, FilterKind::Gaussian, FilterKind::Mitchell] {
-            let s = Supersampler { kind, spp: 16, filter: Filter::new(filter) };
+            let s = Supersampler { kind, spp: 16, filter: Filter::new(filter), lens: false };
             let trace = |_: CameraSample, _: &mut RayStats| Rgb::new(0.25, 0.5, 0.75);
             let out = s.render_image(5, 4, &trace, &ProgressBar::hidden());
             for p in out.image.pixels() {
