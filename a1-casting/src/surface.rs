@@ -50,13 +50,16 @@ pub fn resolve(object: &Object, candidate: PrimitiveHit, ray: &Ray) -> Hit {
             (sp, shading, material)
         }
     };
-    let (point, point_error, outward, shading) = match &object.transform {
+    let (point, point_error, mut outward, shading) = match &object.transform {
         None => (sp.point, sp.error, sp.normal, shading),
         Some(t) => {
             let (p, e) = point_to_world(t, sp.point, sp.error);
             (p, e, t.normal_to_world(sp.normal), t.normal_to_world(shading))
         }
     };
+    if object.inside_out {
+        outward = -outward;
+    }
     // Two-sided shading: turn the normals to face the incoming ray.
     let front_face = outward.dot(ray.dir) < 0.0;
     let geometric_normal = if front_face { outward } else { -outward };

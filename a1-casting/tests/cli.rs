@@ -263,9 +263,13 @@ fn info_and_ignored_features() {
     let o = run(&["info", scene.to_str().unwrap()]);
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{}", stderr(&o));
-    for line in
-        ["spheres    3", "triangles  2", "meshes     2", "lights       2 (1 point, 1 directional, 0 spot)", "1 glass"]
-    {
+    for line in [
+        "spheres    3",
+        "triangles  2",
+        "meshes     2",
+        "lights       2 (1 point, 1 directional, 0 spot, 0 area)",
+        "1 glass",
+    ] {
         assert!(text.contains(line), "`{line}` not in:\n{text}");
     }
     let dir = scratch("ignored");

@@ -84,7 +84,7 @@ pub struct A2Shading;
 impl Stage for A2Shading {
     type Flags = ShadingFlags;
     const IGNORES: &'static [Feature] =
-        &[Feature::ThinLens, Feature::Reflection, Feature::Refraction, Feature::Textures];
+        &[Feature::ThinLens, Feature::AreaLights, Feature::Reflection, Feature::Refraction, Feature::Textures];
 
     fn notes(scene: &Scene, _flags: &ShadingFlags) -> Vec<String> {
         if scene.lights.is_empty() {

@@ -6,6 +6,7 @@
 //! directional:  L = −direction,         E = colour                    (d = ∞)
 //! spot:         as point, times cos(φ)^falloff inside the cone (φ ≤ angle), else 0,
 //!               cos φ = axis · (−L)
+//! area:         as a point light at its centre (soft shadows, sampling the area, arrive in a5)
 //! ```
 
 use common::color::Rgb;
@@ -33,6 +34,7 @@ pub fn sample(light: &Light, p: Vec3) -> Option<LightSample> {
             Some(LightSample { direction: -direction, distance: f32::INFINITY, irradiance: color })
         }
         Light::Point { position, color, attenuation } => point(position, color, attenuation, p),
+        Light::Area { shape, color, attenuation, .. } => point(shape.center(), color, attenuation, p),
         Light::Spot { position, direction, cone_angle, falloff, color, attenuation } => {
             let s = point(position, color, attenuation, p)?;
             let cos_phi = direction.dot(-s.direction);
@@ -44,7 +46,10 @@ pub fn sample(light: &Light, p: Vec3) -> Option<LightSample> {
     }
 }
 
-fn point(position: Vec3, color: Rgb, attenuation: Vec3, p: Vec3) -> Option<LightSample> {
+/// A point light at `position` seen from `p`: the unit direction, the distance, and
+/// E = colour / (c0 + c1·d + c2·d²); `None` where the direction is undefined.
+#[must_use]
+pub fn point(position: Vec3, color: Rgb, attenuation: Vec3, p: Vec3) -> Option<LightSample> {
     let to_light = position - p;
     // Scale by the largest component before squaring, so a light beyond √f32::MAX
     // (≈ 1.8e19) away still has a finite length and a unit direction.

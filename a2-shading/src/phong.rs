@@ -10,38 +10,84 @@
 //!
 //! The specular term is 0 where N·L_i ≤ 0 (a light behind the surface gives no
 //! highlight). In a2 every light is visible (Vis_i = 1); a5 supplies shadow rays.
+//! The two parts are separate functions, [`ambient`] and [`direct`] (one light
+//! sample's term), so that a later stage can sum the lights its own way (a5: many
+//! samples per area light, each with its shadow ray).
 
 use common::color::Rgb;
 use common::math::Vec3;
 use common::ray::{Hit, Ray};
 use common::render::{Aggregate, Integrator, World};
-use common::scene::Scene;
+use common::scene::{Material, Scene};
 use common::stats::RayStats;
 
 use crate::light::{self, LightSample};
 
+/// The coefficients of the Phong model at one surface point: a material's, or (a7)
+/// with some of them read from textures.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Coefficients {
+    /// Surface colour C.
+    pub color: Rgb,
+    /// Ambient coefficient ka.
+    pub ka: f32,
+    /// Diffuse coefficient kd.
+    pub kd: f32,
+    /// Specular coefficient ks.
+    pub ks: f32,
+    /// Specular colour Cs.
+    pub specular_color: Rgb,
+    /// Phong exponent n.
+    pub shininess: f32,
+}
+
+impl Coefficients {
+    /// The material's own coefficients.
+    #[inline]
+    #[must_use]
+    pub fn of(m: &Material) -> Self {
+        Self { color: m.color, ka: m.ka, kd: m.kd, ks: m.ks, specular_color: m.specular_color, shininess: m.shininess }
+    }
+}
+
+/// The ambient term ka·Ia⊙C (never shadowed).
+#[inline]
+#[must_use]
+pub fn ambient(scene: &Scene, c: &Coefficients) -> Rgb {
+    c.ka * scene.ambient * c.color
+}
+
+/// One light sample's term E ⊙ (kd·C·(N·L) + ks·Cs·max(0, R·V)^n) at a point with unit
+/// shading normal `n` seen from `wo` (unit, towards the viewer); `None` where
+/// N·L ≤ 0: the light is behind the surface, and (a5) no shadow ray is cast.
+#[inline]
+#[must_use]
+pub fn direct(c: &Coefficients, n: Vec3, wo: Vec3, s: &LightSample) -> Option<Rgb> {
+    let n_dot_l = n.dot(s.direction);
+    if n_dot_l <= 0.0 {
+        return None;
+    }
+    let diffuse = c.kd * n_dot_l * c.color;
+    let r = 2.0 * n_dot_l * n - s.direction;
+    let specular = c.ks * r.dot(wo).max(0.0).powf(c.shininess) * c.specular_color;
+    Some(s.irradiance * (diffuse + specular))
+}
+
 /// The local colour at `hit` seen from direction `wo` (unit, from the surface towards
-/// the viewer). `visibility` gives Vis_i for a light (and its sample): a colour, so a
-/// later stage can dim light through glass; a2 passes `|_, _| Rgb::ONE`.
+/// the viewer), one sample per light. `visibility` gives Vis_i for a light (and its
+/// sample): a colour, so a later stage can dim light through glass; a2 passes
+/// `|_, _| Rgb::ONE`. It is not asked where a light's term is zero.
 pub fn local<V: FnMut(usize, &LightSample) -> Rgb>(scene: &Scene, hit: &Hit, wo: Vec3, mut visibility: V) -> Rgb {
-    let m = &scene.materials[hit.material as usize];
-    let n = hit.shading_normal;
-    let mut c = m.ka * scene.ambient * m.color;
+    let c = Coefficients::of(&scene.materials[hit.material as usize]);
+    let mut sum = ambient(scene, &c);
     for (i, l) in scene.lights.iter().enumerate() {
         let Some(s) = light::sample(l, hit.point) else { continue };
-        let n_dot_l = n.dot(s.direction);
-        if n_dot_l <= 0.0 {
-            continue;
-        }
-        let diffuse = m.kd * n_dot_l * m.color;
-        let r = 2.0 * n_dot_l * n - s.direction;
-        let specular = m.ks * r.dot(wo).max(0.0).powf(m.shininess) * m.specular_color;
-        let contribution = s.irradiance * (diffuse + specular);
-        if contribution != Rgb::ZERO {
-            c += visibility(i, &s) * contribution;
+        match direct(&c, hit.shading_normal, wo, &s) {
+            Some(term) if term != Rgb::ZERO => sum += visibility(i, &s) * term,
+            _ => {}
         }
     }
-    c
+    sum
 }
 
 /// Assignment 2's integrator: Phong shading with every light visible; background B

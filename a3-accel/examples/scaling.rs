@@ -272,6 +272,7 @@ fn sphereflake_scene(levels: u32, size: u32) -> Scene {
             shape: Shape::Sphere { center: c.as_vec3(), radius: r as f32 },
             material: 0,
             transform: None,
+            inside_out: false,
         })
         .collect();
     let eye = Vec3::new(2.1, 1.3, 1.7);
@@ -300,7 +301,13 @@ fn icosphere_scene(subdivisions: u32, size: u32) -> Scene {
         ambient: Vec3::splat(0.2),
         materials: vec![Material { ks: 0.4, ..Material::default() }],
         lights: vec![Light::Point { position: Vec3::new(4.0, 5.0, 6.0), color: Vec3::ONE, attenuation: Vec3::X }],
-        objects: vec![Object { name: None, shape: Shape::Mesh(Arc::new(mesh)), material: 0, transform: None }],
+        objects: vec![Object {
+            name: None,
+            shape: Shape::Mesh(Arc::new(mesh)),
+            material: 0,
+            transform: None,
+            inside_out: false,
+        }],
     }
 }
 

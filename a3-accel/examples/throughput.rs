@@ -190,7 +190,13 @@ fn main() -> Result<(), String> {
         ambient: Vec3::ONE,
         materials: vec![Material::default()],
         lights: Vec::new(),
-        objects: vec![Object { name: None, shape: Shape::Mesh(Arc::new(mesh.clone())), material: 0, transform: None }],
+        objects: vec![Object {
+            name: None,
+            shape: Shape::Mesh(Arc::new(mesh.clone())),
+            material: 0,
+            transform: None,
+            inside_out: false,
+        }],
     };
     println!("mesh {} ({triangles} triangles)", path.display());
 

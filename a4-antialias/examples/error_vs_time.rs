@@ -31,7 +31,6 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use a3_accel::AccelOptions;
 use a4_antialias::Sampling;
 use a4_antialias::adaptive::Adaptive;
 use a4_antialias::filter::{Filter, FilterKind};
@@ -140,7 +139,7 @@ fn uniform(kind: SamplerKind, spp: u32) -> Sampling {
 
 fn render(scene: &Scene, sampling: &Sampling, threads: Option<usize>) -> Result<RenderOutput, String> {
     let opts = RenderOptions { threads, ..Default::default() };
-    Ok(a4_antialias::render(scene, 1, &AccelOptions::default(), sampling, &opts)?.output)
+    Ok(a4_antialias::render(scene, &a4_antialias::Options { sampling: *sampling, ..Default::default() }, &opts)?.output)
 }
 
 /// The reference, cached as EXR in the output directory (it is the slow part).

@@ -56,6 +56,8 @@ struct Grid {
     /// Traversal work of each traced point (see `RayStats::work`), for the cost AOV
     /// (saturating at `u32::MAX`, four billion node visits and tests for one ray).
     work: Vec<u32>,
+    /// Secondary rays each traced point spawned, for the tree AOV.
+    secondary: Vec<u32>,
 }
 
 impl Grid {
@@ -112,8 +114,14 @@ impl ImageSampler for Adaptive {
         let scale = 1usize << levels; // finest-grid steps per pixel
         let (w, h) = (width as usize, height as usize);
         let (gw, gh) = (w * scale + 1, h * scale + 1);
-        let mut grid =
-            Grid { width: gw, colors: vec![Rgb::ZERO; gw * gh], traced: vec![false; gw * gh], work: vec![0; gw * gh] };
+        let n = gw * gh;
+        let mut grid = Grid {
+            width: gw,
+            colors: vec![Rgb::ZERO; n],
+            traced: vec![false; n],
+            work: vec![0; n],
+            secondary: vec![0; n],
+        };
         let mut wanted = vec![false; gw * gh];
         // Level 0: every pixel corner.
         for y in (0..gh).step_by(scale) {
@@ -153,19 +161,27 @@ impl ImageSampler for Adaptive {
             }
         });
         // Counted in integers, converted once: exact up to 2²⁴ per pixel.
-        let (mut rays, mut work) = (vec![0u64; w * h], vec![0u64; w * h]);
+        let (mut rays, mut work, mut secondary) = (vec![0u64; w * h], vec![0u64; w * h], vec![0u64; w * h]);
         for y in 0..gh {
             for x in 0..gw {
-                if grid.traced[y * gw + x] {
+                let point = y * gw + x;
+                if grid.traced[point] {
                     let pixel = (y / scale).min(h - 1) * w + (x / scale).min(w - 1);
                     rays[pixel] += 1;
-                    work[pixel] += u64::from(grid.work[y * gw + x]);
+                    work[pixel] += u64::from(grid.work[point]);
+                    secondary[pixel] += u64::from(grid.secondary[point]);
                 }
             }
         }
         let channel =
             |counts: Vec<u64>| Channel::from_pixels(width, height, counts.into_iter().map(|n| n as f32).collect());
-        SampledImage { image, stats, rays_per_pixel: channel(rays), work_per_pixel: channel(work) }
+        SampledImage {
+            image,
+            stats,
+            rays_per_pixel: channel(rays),
+            work_per_pixel: channel(work),
+            secondary_per_pixel: channel(secondary),
+        }
     }
 }
 
@@ -189,17 +205,20 @@ where
         .par_chunks_mut(width)
         .zip(grid.traced.par_chunks_mut(width))
         .zip(grid.work.par_chunks_mut(width))
+        .zip(grid.secondary.par_chunks_mut(width))
         .zip(wanted.par_chunks(width))
         .enumerate()
-        .map(|(y, (((colors, traced), work), wanted))| {
+        .map(|(y, ((((colors, traced), work), secondary), wanted))| {
             let mut stats = RayStats::default();
+            let count = |n: u64| u32::try_from(n).unwrap_or(u32::MAX);
             for x in 0..width {
                 if wanted[x] && !traced[x] {
-                    let before = stats.work();
+                    let before = stats;
                     // Finest-grid point (x, y) is image-plane point (x/scale − ½, y/scale − ½).
                     colors[x] = trace(point_sample(x as f32 * step - 0.5, y as f32 * step - 0.5), &mut stats);
                     traced[x] = true;
-                    work[x] = u32::try_from(stats.work() - before).unwrap_or(u32::MAX);
+                    work[x] = count(stats.work() - before.work());
+                    secondary[x] = count(stats.secondary() - before.secondary());
                 }
             }
             progress.inc(1);

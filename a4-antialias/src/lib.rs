@@ -24,10 +24,12 @@ pub mod supersample;
 
 use std::time::Instant;
 
-use a3_accel::{AccelFlags, AccelKind, AccelOptions};
-use common::camera::ThinLens;
+use a1_casting::brute_force::BruteForce;
+use a2_shading::phong::Phong;
+use a3_accel::{AccelFlags, AccelKind, AccelOptions, Bvh};
+use common::camera::{Camera, ThinLens};
 use common::cli::{Stage, StageOutput};
-use common::render::{Aggregate, ImageSampler, Integrator, Pipeline, RenderOptions};
+use common::render::{Aggregate, Integrator, Pipeline, RenderOptions, RenderOutput};
 use common::scene::Scene;
 use common::scene::summary::Feature;
 
@@ -57,47 +59,84 @@ impl Default for Sampling {
     }
 }
 
-fn run<A: Aggregate, S: ImageSampler, I: Integrator<A>>(
-    p: Pipeline<'_, A, S, I>,
-    opts: &RenderOptions,
-) -> Result<common::render::RenderOutput, String> {
-    p.render(opts)
+/// How this stage renders: a2's pixel averaging and a3's acceleration, plus the
+/// sampling this stage adds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Options {
+    /// a2's `--downsample` factor (1: none).
+    pub downsample: u32,
+    /// a3's acceleration structure.
+    pub accel: AccelOptions,
+    /// How pixels are sampled.
+    pub sampling: Sampling,
 }
 
-/// Renders `scene` with this stage: a3's intersection (`accel`), a2's shading, the
-/// scene's lens (`scene.settings.lens`) and the chosen `sampling`; `downsample` as in a2.
+impl Default for Options {
+    /// a3's defaults with one centre sample per pixel: a3's image.
+    fn default() -> Self {
+        Self { downsample: 1, accel: AccelOptions::default(), sampling: Sampling::default() }
+    }
+}
+
+/// Renders `scene` with this stage: a3's intersection, a2's shading, the scene's lens
+/// (`scene.settings.lens`) and the chosen sampling.
 ///
 /// # Errors
 /// When the camera is impossible or the render threads cannot start.
-pub fn render(
+pub fn render(scene: &Scene, options: &Options, opts: &RenderOptions) -> Result<StageOutput, String> {
+    render_with(scene, options, opts, |_, _| Phong)
+}
+
+/// [`render`] with another integrator: how a later stage swaps in its shading and
+/// keeps everything else (a3's BVH or brute force, this stage's samplers and lens,
+/// a2's pixel averaging). `integrator` is made for the scene as prepared (smooth
+/// normals, the downsampled resolution) and its camera.
+///
+/// # Errors
+/// As [`render`].
+pub fn render_with<I, F>(
     scene: &Scene,
-    downsample: u32,
-    accel: &AccelOptions,
-    sampling: &Sampling,
+    options: &Options,
     opts: &RenderOptions,
-) -> Result<StageOutput, String> {
-    let scene = a2_shading::prepare(scene, downsample);
-    let with_lens = !scene.settings.lens.is_pinhole();
+    integrator: F,
+) -> Result<StageOutput, String>
+where
+    F: FnOnce(&Scene, &Camera) -> I,
+    I: for<'s> Integrator<BruteForce<'s>> + for<'s> Integrator<Bvh<'s>>,
+{
+    let scene = a2_shading::prepare(scene, options.downsample);
     let start = Instant::now();
-    let mut output = match accel.kind {
+    let mut output = match options.accel.kind {
         AccelKind::None => {
             let p = a2_shading::pipeline(&scene)?.with_lens(scene.settings.lens)?;
-            match *sampling {
-                Sampling::Uniform(s) => run(p.with_sampler(Supersampler { lens: with_lens, ..s }), opts)?,
-                Sampling::Adaptive(s) => run(p.with_sampler(s), opts)?,
-            }
+            let i = integrator(&scene, &p.camera);
+            sample(p.with_integrator(i), &options.sampling, opts)?
         }
         AccelKind::Bvh => {
-            let p = a3_accel::pipeline(&scene, &accel.bvh)?.with_lens(scene.settings.lens)?;
-            match *sampling {
-                Sampling::Uniform(s) => run(p.with_sampler(Supersampler { lens: with_lens, ..s }), opts)?,
-                Sampling::Adaptive(s) => run(p.with_sampler(s), opts)?,
-            }
+            let p = a3_accel::pipeline(&scene, &options.accel.bvh)?.with_lens(scene.settings.lens)?;
+            let i = integrator(&scene, &p.camera);
+            sample(p.with_integrator(i), &options.sampling, opts)?
         }
     };
     let seconds_build = (start.elapsed().as_secs_f64() - output.seconds).max(0.0);
-    a2_shading::finish(&mut output, downsample);
+    a2_shading::finish(&mut output, options.downsample);
     Ok(StageOutput { output, seconds_build })
+}
+
+/// Renders `p` with the sampler `sampling` asks for in place of its own.
+fn sample<A: Aggregate, S, I: Integrator<A>>(
+    p: Pipeline<'_, A, S, I>,
+    sampling: &Sampling,
+    opts: &RenderOptions,
+) -> Result<RenderOutput, String> {
+    match *sampling {
+        Sampling::Uniform(s) => {
+            // Lens points are drawn only for a camera that uses them.
+            let lens = !p.camera.lens().is_pinhole();
+            p.with_sampler(Supersampler { lens, ..s }).render(opts)
+        }
+        Sampling::Adaptive(s) => p.with_sampler(s).render(opts),
+    }
 }
 
 /// The flags this stage adds: a3's, plus the sampler, its sample count and filter,
@@ -158,6 +197,34 @@ impl SamplingFlags {
         Ok(Sampling::Uniform(Supersampler { kind: self.sampler, spp: self.spp, filter, lens: false }))
     }
 
+    /// The [`Options`] these flags ask for.
+    ///
+    /// # Errors
+    /// As [`SamplingFlags::sampling`].
+    pub fn options(&self) -> Result<Options, String> {
+        Ok(Options {
+            downsample: self.accel.shading.downsample,
+            accel: self.accel.options(),
+            sampling: self.sampling()?,
+        })
+    }
+
+    /// Calls `f` with `scene`, or with a copy whose lens has `--aperture` and
+    /// `--focus-distance` applied when they change it.
+    ///
+    /// # Errors
+    /// An impossible lens, or `f`'s error.
+    pub fn with_lens<T>(&self, scene: &Scene, f: impl FnOnce(&Scene) -> Result<T, String>) -> Result<T, String> {
+        let lens = self.lens(scene)?;
+        if lens == scene.settings.lens {
+            f(scene)
+        } else {
+            let mut scene = scene.clone();
+            scene.settings.lens = lens;
+            f(&scene)
+        }
+    }
+
     /// The scene's lens with `--aperture` and `--focus-distance` applied.
     ///
     /// # Errors
@@ -176,7 +243,8 @@ pub struct A4Antialias;
 
 impl Stage for A4Antialias {
     type Flags = SamplingFlags;
-    const IGNORES: &'static [Feature] = &[Feature::Reflection, Feature::Refraction, Feature::Textures];
+    const IGNORES: &'static [Feature] =
+        &[Feature::AreaLights, Feature::Reflection, Feature::Refraction, Feature::Textures];
 
     fn notes(scene: &Scene, flags: &SamplingFlags) -> Vec<String> {
         let mut notes = a3_accel::A3Accel::notes(scene, &flags.accel);
@@ -191,16 +259,8 @@ impl Stage for A4Antialias {
     }
 
     fn render(scene: &Scene, flags: &SamplingFlags, opts: &RenderOptions) -> Result<StageOutput, String> {
-        let sampling = flags.sampling()?;
-        let (downsample, accel) = (flags.accel.shading.downsample, flags.accel.options());
-        let lens = flags.lens(scene)?;
-        if lens == scene.settings.lens {
-            render(scene, downsample, &accel, &sampling, opts)
-        } else {
-            let mut scene = scene.clone();
-            scene.settings.lens = lens;
-            render(&scene, downsample, &accel, &sampling, opts)
-        }
+        let options = flags.options()?;
+        flags.with_lens(scene, |scene| render(scene, &options, opts))
     }
 }
 

@@ -10,11 +10,14 @@
 //!   tested, over all its rays of every kind — summing to the render's totals (exact
 //!   up to 2²⁴ per pixel, as f32 is; with
 //!   brute force it is the primitive count times the rays; a3's BVH shows where the
-//!   work goes: silhouettes, grazing floors, dense clusters).
+//!   work goes: silhouettes, grazing floors, dense clusters);
+//! * `tree`: the secondary rays (reflection + refraction, not shadow rays) that the
+//!   pixel's samples spawned, summing to the render's reflection and refraction
+//!   counts: a5's recursion and its weight cut-off show where the ray tree grows.
 //!
 //! Depth, normal and id come from a separate ray through each pixel centre, traced
-//! only when asked for, so a render without AOVs pays nothing for them; density and
-//! cost are counted by the sampler itself, from the render's own rays.
+//! only when asked for, so a render without AOVs pays nothing for them; density,
+//! cost and tree are counted by the sampler itself, from the render's own rays.
 
 use std::path::{Path, PathBuf};
 
@@ -39,11 +42,13 @@ pub struct AovSet {
     pub density: bool,
     /// Nodes visited plus primitives tested per pixel.
     pub cost: bool,
+    /// Secondary (reflection + refraction) rays per pixel.
+    pub tree: bool,
 }
 
 impl AovSet {
     /// The names accepted by [`AovSet::parse`].
-    pub const NAMES: [&'static str; 5] = ["depth", "normal", "id", "density", "cost"];
+    pub const NAMES: [&'static str; 6] = ["depth", "normal", "id", "density", "cost", "tree"];
 
     /// Parses a comma-separated list such as `depth,normal,id`.
     ///
@@ -58,6 +63,7 @@ impl AovSet {
                 "id" => set.id = true,
                 "density" => set.density = true,
                 "cost" => set.cost = true,
+                "tree" => set.tree = true,
                 other => return Err(format!("unknown AOV `{other}`; the AOVs are {}", Self::NAMES.join(", "))),
             }
         }
@@ -67,7 +73,7 @@ impl AovSet {
     /// True when no AOV is requested.
     #[must_use]
     pub fn is_empty(&self) -> bool {
-        !(self.depth || self.normal || self.id || self.density || self.cost)
+        !(self.depth || self.normal || self.id || self.density || self.cost || self.tree)
     }
 }
 
@@ -84,6 +90,8 @@ pub struct AovBuffers {
     pub density: Option<Channel>,
     /// Nodes visited plus primitives tested per pixel.
     pub cost: Option<Channel>,
+    /// Secondary rays per pixel.
+    pub tree: Option<Channel>,
 }
 
 impl AovBuffers {
@@ -110,6 +118,7 @@ impl AovBuffers {
             id: set.id.then(|| Channel::from_pixels(w, h, samples.iter().map(|s| s.2).collect())),
             density: None,
             cost: None,
+            tree: None,
         }
     }
 
@@ -123,7 +132,13 @@ impl AovBuffers {
             written.push(aov_path(output, "normal"));
             n.write_exr(&written[written.len() - 1])?;
         }
-        let channels = [("depth", &self.depth), ("id", &self.id), ("density", &self.density), ("cost", &self.cost)];
+        let channels = [
+            ("depth", &self.depth),
+            ("id", &self.id),
+            ("density", &self.density),
+            ("cost", &self.cost),
+            ("tree", &self.tree),
+        ];
         for (name, channel) in channels {
             if let Some(c) = channel {
                 written.push(aov_path(output, name));
@@ -151,6 +166,7 @@ mod tests {
         assert!(s.depth && s.id && !s.normal && !s.density);
         assert!(AovSet::parse("density").unwrap().density);
         assert!(AovSet::parse("cost").unwrap().cost);
+        assert!(AovSet::parse("tree").unwrap().tree);
         assert!(AovSet::parse("").unwrap().is_empty());
         assert!(AovSet::parse("depth,colour").unwrap_err().contains("unknown AOV `colour`"));
     }

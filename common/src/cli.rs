@@ -103,7 +103,7 @@ pub struct RenderArgs {
     /// Render threads (default: all cores). The image is identical for any count.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
     pub threads: Option<u32>,
-    /// Also write AOVs as EXR beside the output: any of `depth,normal,id,density,cost` → out.depth.exr, …
+    /// Also write AOVs as EXR beside the output: any of `depth,normal,id,density,cost,tree` → out.depth.exr, …
     #[arg(long, value_parser = AovSet::parse)]
     pub aov: Option<AovSet>,
     /// Print ray statistics after rendering.

@@ -50,7 +50,8 @@ pub struct Hit {
     /// same side as `geometric_normal`.
     pub shading_normal: Vec3,
     /// True when the ray arrived on the side the surface's outward normal points to
-    /// (outside a sphere; the counter-clockwise side of a triangle).
+    /// (outside a sphere; the counter-clockwise side of a triangle; the other side
+    /// for an object turned [`inside_out`](crate::scene::Object::inside_out)).
     pub front_face: bool,
     /// Surface parameterisation: barycentric (b1, b2) or a mesh's texture coordinates
     /// on triangles, (φ/2π, θ/π) on spheres.

@@ -93,6 +93,9 @@ pub struct SampledImage {
     /// primitives tested (they sum to `stats.work()`; an f32 is exact up to 2²⁴ per
     /// pixel, which brute force on big meshes with many samples can pass).
     pub work_per_pixel: Channel,
+    /// Secondary rays (reflection + refraction) spawned by each pixel's samples
+    /// (they sum to `stats.secondary()`).
+    pub secondary_per_pixel: Channel,
 }
 
 /// Where a pixel's rays go.
@@ -113,20 +116,25 @@ impl<P: PixelSampler> ImageSampler for P {
         let mut image = Image::new(width, height);
         let mut rays_per_pixel = Channel::filled(width, height, 0.0);
         let mut work_per_pixel = Channel::filled(width, height, 0.0);
+        let mut secondary_per_pixel = Channel::filled(width, height, 0.0);
+        let row = width as usize;
         let stats = image
             .pixels_mut()
-            .par_chunks_mut(width as usize)
-            .zip(rays_per_pixel.pixels_mut().par_chunks_mut(width as usize))
-            .zip(work_per_pixel.pixels_mut().par_chunks_mut(width as usize))
+            .par_chunks_mut(row)
+            .zip(rays_per_pixel.pixels_mut().par_chunks_mut(row))
+            .zip(work_per_pixel.pixels_mut().par_chunks_mut(row))
+            .zip(secondary_per_pixel.pixels_mut().par_chunks_mut(row))
             .enumerate()
             .progress_with(progress.clone())
-            .map(|(k, ((row, rays), work))| {
+            .map(|(k, (((colors, rays), work), secondary))| {
                 let mut stats = RayStats::default();
-                for (j, ((px, n), cost)) in row.iter_mut().zip(rays).zip(work).enumerate() {
+                let counts = rays.iter_mut().zip(work).zip(secondary);
+                for (j, (px, ((n, cost), tree))) in colors.iter_mut().zip(counts).enumerate() {
                     let before = stats;
                     *px = self.sample_pixel(j as u32, k as u32, |s| trace(s, &mut stats));
                     *n = (stats.rays_primary - before.rays_primary) as f32;
                     *cost = (stats.work() - before.work()) as f32;
+                    *tree = (stats.secondary() - before.secondary()) as f32;
                 }
                 stats
             })
@@ -134,7 +142,7 @@ impl<P: PixelSampler> ImageSampler for P {
                 a += b;
                 a
             });
-        SampledImage { image, stats, rays_per_pixel, work_per_pixel }
+        SampledImage { image, stats, rays_per_pixel, work_per_pixel, secondary_per_pixel }
     }
 }
 
@@ -253,6 +261,7 @@ impl<A: Aggregate, S: ImageSampler, I: Integrator<A>> Pipeline<'_, A, S, I> {
         let mut aovs = pool.install(|| AovBuffers::render(&opts.aovs, &self.camera, &self.world));
         aovs.density = opts.aovs.density.then_some(sampled.rays_per_pixel);
         aovs.cost = opts.aovs.cost.then_some(sampled.work_per_pixel);
+        aovs.tree = opts.aovs.tree.then_some(sampled.secondary_per_pixel);
         let (image, stats) = (sampled.image, sampled.stats);
         bar.finish_and_clear();
         Ok(RenderOutput { image, aovs, stats, seconds: start.elapsed().as_secs_f64(), threads })

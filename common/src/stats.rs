@@ -47,6 +47,13 @@ impl RayStats {
         self.nodes_visited + self.primitive_tests
     }
 
+    /// The secondary rays of the ray tree: reflection plus refraction (what the
+    /// `tree` AOV shows per pixel; shadow rays are leaves and not counted).
+    #[must_use]
+    pub fn secondary(&self) -> u64 {
+        self.rays_reflect + self.rays_refract
+    }
+
     /// All rays traced, of every kind.
     #[must_use]
     pub fn rays_total(&self) -> u64 {

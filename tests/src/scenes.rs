@@ -28,7 +28,13 @@ pub fn looking_down_z(size: u32) -> Scene {
 /// The unit sphere at the origin with material 0.
 #[must_use]
 pub fn unit_sphere() -> Object {
-    Object { name: None, shape: Shape::Sphere { center: Vec3::ZERO, radius: 1.0 }, material: 0, transform: None }
+    Object {
+        name: None,
+        shape: Shape::Sphere { center: Vec3::ZERO, radius: 1.0 },
+        material: 0,
+        transform: None,
+        inside_out: false,
+    }
 }
 
 /// A white point light without attenuation.

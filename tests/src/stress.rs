@@ -117,7 +117,7 @@ pub fn edges(mesh: &Mesh) -> Vec<[u32; 2]> {
 /// An object of material 0 without a transform.
 #[must_use]
 pub fn object(shape: Shape) -> Object {
-    Object { name: None, shape, material: 0, transform: None }
+    Object { name: None, shape, material: 0, transform: None, inside_out: false }
 }
 
 /// A scene holding just `objects` (the camera and lights are irrelevant to the
@@ -430,6 +430,23 @@ fn map_scene(scene: &Scene, point: impl Fn(Vec3) -> Vec3, scale: f64) -> Scene {
                 *attenuation = DVec3::new(a.x, a.y / scale, a.z / (scale * scale)).as_vec3();
             }
             Light::Directional { .. } => {}
+            Light::Area { shape, attenuation, .. } => {
+                use common::scene::AreaShape;
+                let vector = |v: Vec3| (v.as_dvec3() * scale).as_vec3();
+                *shape = match *shape {
+                    AreaShape::Rectangle { corner, edge1, edge2 } => {
+                        AreaShape::Rectangle { corner: point(corner), edge1: vector(edge1), edge2: vector(edge2) }
+                    }
+                    AreaShape::Disk { center, normal, radius } => {
+                        AreaShape::Disk { center: point(center), normal, radius: length(radius) }
+                    }
+                    AreaShape::Sphere { center, radius } => {
+                        AreaShape::Sphere { center: point(center), radius: length(radius) }
+                    }
+                };
+                let a = attenuation.as_dvec3();
+                *attenuation = DVec3::new(a.x, a.y / scale, a.z / (scale * scale)).as_vec3();
+            }
         }
     }
     for object in &mut out.objects {

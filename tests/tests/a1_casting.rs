@@ -39,7 +39,7 @@ fn assignment_1_layout_and_id_aov() {
     }
     let scene = load_at(&project_scene("a1-course.toml"), 128, 128);
     let opts = RenderOptions {
-        aovs: AovSet { id: true, depth: true, normal: true, density: true, cost: true },
+        aovs: AovSet { id: true, depth: true, normal: true, density: true, cost: true, tree: false },
         ..Default::default()
     };
     let out = a1_casting::render(&scene, &opts).unwrap();
@@ -132,6 +132,7 @@ fn transformed_sphere_keeps_t_and_normals() {
         shape: Shape::Sphere { center: Vec3::ZERO, radius: 1.0 },
         material: 0,
         transform: transform(DMat4::from_scale(DVec3::new(2.0, 1.0, 1.0))),
+        inside_out: false,
     };
     let scene = scene_with(vec![sphere]);
     let agg = a1_casting::brute_force::BruteForce::new(&scene);
@@ -164,9 +165,15 @@ fn transformed_mesh_matches_the_flattened_mesh() {
         shape: Shape::Mesh(Arc::new(mesh)),
         material: 0,
         transform: transform(m),
+        inside_out: false,
     }]);
-    let flat =
-        scene_with(vec![Object { name: None, shape: Shape::Mesh(Arc::new(flattened)), material: 0, transform: None }]);
+    let flat = scene_with(vec![Object {
+        name: None,
+        shape: Shape::Mesh(Arc::new(flattened)),
+        material: 0,
+        transform: None,
+        inside_out: false,
+    }]);
     let (a, b) = (render_a1(&instanced), render_a1(&flat));
     let differing = a.pixels().iter().zip(b.pixels()).filter(|(x, y)| x != y).count();
     let hits = a.pixels().iter().filter(|p| **p != Vec3::ZERO).count();

@@ -246,7 +246,13 @@ fn degenerate_input_gives_no_nan() {
         normal_mode: NormalMode::Smooth,
         ..Mesh::default()
     };
-    scene.objects = vec![Object { name: None, shape: Shape::Mesh(Arc::new(quad)), material: 0, transform: None }];
+    scene.objects = vec![Object {
+        name: None,
+        shape: Shape::Mesh(Arc::new(quad)),
+        material: 0,
+        transform: None,
+        inside_out: false,
+    }];
     scene.lights = vec![white_point_light(Vec3::ZERO), white_point_light(Vec3::new(0.0, 0.0, 2.0))];
     let image = render(&scene);
     assert_eq!(image.count_non_finite(), 0);

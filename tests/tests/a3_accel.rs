@@ -164,7 +164,13 @@ fn bvh_matches_brute_force_on_spd_scenes() {
 fn bvh_matches_brute_force_where_primitives_tie() {
     let mesh = scene::generate::icosphere(2);
     let mut objects: Vec<Object> = (0..2)
-        .map(|_| Object { name: None, shape: Shape::Mesh(Arc::new(mesh.clone())), material: 0, transform: None })
+        .map(|_| Object {
+            name: None,
+            shape: Shape::Mesh(Arc::new(mesh.clone())),
+            material: 0,
+            transform: None,
+            inside_out: false,
+        })
         .collect();
     // The same triangles once more as single triangles, and a sphere through them.
     for t in mesh.triangles.iter().take(40) {
@@ -173,6 +179,7 @@ fn bvh_matches_brute_force_where_primitives_tie() {
             shape: Shape::Triangle { vertices: t.map(|i| mesh.positions[i as usize]) },
             material: 0,
             transform: None,
+            inside_out: false,
         });
     }
     objects.push(Object {
@@ -180,6 +187,7 @@ fn bvh_matches_brute_force_where_primitives_tie() {
         shape: Shape::Sphere { center: Vec3::ZERO, radius: 1.0 },
         material: 0,
         transform: None,
+        inside_out: false,
     });
     let mut scene = looking_down_z(32);
     scene.objects = objects;
@@ -289,6 +297,7 @@ fn sphere_at(x: f32) -> Object {
         shape: Shape::Sphere { center: Vec3::new(x, 0.0, 0.0), radius: 1.0 },
         material: 0,
         transform: None,
+        inside_out: false,
     }
 }
 
@@ -409,6 +418,7 @@ fn instanced_scene(mesh: &Arc<Mesh>, n: usize) -> Scene {
             shape: Shape::Mesh(mesh.clone()),
             material: 0,
             transform: transform(placement(i, n)),
+            inside_out: false,
         })
         .collect();
     scene

@@ -20,7 +20,8 @@ use tests::{assert_image_snapshot, load_at, project_scene, shared_scenes};
 
 fn a4(scene: &Scene, sampling: Sampling, opts: &RenderOptions) -> common::render::RenderOutput {
     let accel = a3_accel::AccelOptions::default();
-    let out = a4_antialias::render(scene, 1, &accel, &sampling, opts).unwrap().output;
+    let out =
+        a4_antialias::render(scene, &a4_antialias::Options { downsample: 1, accel, sampling }, opts).unwrap().output;
     assert_eq!(out.stats.non_finite_samples, 0);
     out
 }

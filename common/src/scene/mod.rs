@@ -155,6 +155,62 @@ pub enum Light {
         /// (c0, c1, c2).
         attenuation: Vec3,
     },
+    /// A light with a size (soft shadows, from a5 on): `samples`² stratified points
+    /// on its shape, each a point light carrying 1/`samples`² of its colour with its
+    /// own attenuation. Stages before a5 render it as a point light at its centre.
+    Area {
+        /// Where the light is and how big.
+        shape: AreaShape,
+        /// Colour × intensity of the whole light.
+        color: Rgb,
+        /// (c0, c1, c2), applied per sample point.
+        attenuation: Vec3,
+        /// n of the n × n grid of sample points (≥ 1).
+        samples: u32,
+    },
+}
+
+/// The shape of an area light. Lights are invisible to rays, so the shape only says
+/// where the light's sample points lie; each point shines in every direction.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum AreaShape {
+    /// The parallelogram `corner + s·edge1 + t·edge2`, s, t ∈ [0, 1].
+    Rectangle {
+        /// One corner.
+        corner: Vec3,
+        /// The first edge from that corner.
+        edge1: Vec3,
+        /// The second edge from that corner.
+        edge2: Vec3,
+    },
+    /// A flat disk.
+    Disk {
+        /// Centre.
+        center: Vec3,
+        /// Unit normal of its plane.
+        normal: Vec3,
+        /// Radius (> 0).
+        radius: f32,
+    },
+    /// A sphere, seen from each shading point as the disk of its silhouette (the
+    /// disk through its centre facing the point).
+    Sphere {
+        /// Centre.
+        center: Vec3,
+        /// Radius (> 0).
+        radius: f32,
+    },
+}
+
+impl AreaShape {
+    /// The centre: where stages without soft shadows put the light.
+    #[must_use]
+    pub fn center(&self) -> Vec3 {
+        match *self {
+            AreaShape::Rectangle { corner, edge1, edge2 } => corner + 0.5 * (edge1 + edge2),
+            AreaShape::Disk { center, .. } | AreaShape::Sphere { center, .. } => center,
+        }
+    }
 }
 
 /// One object of the scene: a shape, its material and an optional transform.
@@ -169,6 +225,19 @@ pub struct Object {
     /// Object → world; `None` is the identity. Boxed: a `Transform` is 164 bytes,
     /// which every sphere of a scene without transforms would otherwise carry.
     pub transform: Option<Box<Transform>>,
+    /// Whether the surface is turned inside out: its outward normal points into the
+    /// shape (NFF's negative radius, TOML's `inside_out`). Shading is two-sided
+    /// anyway; what changes is which side is "inside" for refraction (a6), e.g. the
+    /// inner wall of Whitted's hollow glass ball, whose glass is outside it.
+    pub inside_out: bool,
+}
+
+impl Object {
+    /// An unnamed, untransformed, outward-facing object.
+    #[must_use]
+    pub fn new(shape: Shape, material: u32) -> Self {
+        Self { name: None, shape, material, transform: None, inside_out: false }
+    }
 }
 
 /// The kinds of geometry.

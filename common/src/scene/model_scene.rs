@@ -54,6 +54,12 @@ pub fn load(path: &Path, warnings: &mut Vec<String>) -> Result<Scene, SceneError
         ambient: Rgb::splat(0.3),
         materials,
         lights: vec![Light::Point { position: light_at, color: Rgb::ONE, attenuation: Vec3::X }],
-        objects: vec![Object { name: None, shape: Shape::Mesh(Arc::new(mesh)), material: 0, transform: None }],
+        objects: vec![Object {
+            name: None,
+            shape: Shape::Mesh(Arc::new(mesh)),
+            material: 0,
+            transform: None,
+            inside_out: false,
+        }],
     })
 }

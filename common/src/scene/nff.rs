@@ -47,8 +47,9 @@
 //!
 //! Identical `f` lines share one material. `ior` counts only where T > 0, and an ior ≤ 0
 //! there means 1; opaque materials get 1 (the SPD files write `ior 0` on them). A
-//! negative radius (NFF: visible from inside only) is used as |r|, with a warning: every
-//! surface here is shaded two-sided.
+//! negative radius (NFF: visible from inside only) makes the sphere or cone face
+//! inwards ([`Object::inside_out`], which decides inside and outside for refraction),
+//! with a note: every surface here is shaded two-sided anyway.
 //!
 //! Each primitive is one object, in file order. Geometry before the first `f` gets a
 //! white diffuse material (with one warning). Zero-area triangles are dropped, and a
@@ -353,7 +354,14 @@ impl<'a> Reader<'a> {
 
     fn push(&mut self, e: Entity, shape: Shape) {
         let material = self.material(e.line);
-        self.objects.push(Object { name: None, shape, material, transform: None });
+        self.objects.push(Object { name: None, shape, material, transform: None, inside_out: false });
+    }
+
+    /// Turns the object just pushed inside out (a negative radius).
+    fn turn_inwards_if(&mut self, inwards: bool) {
+        if let Some(o) = self.objects.last_mut() {
+            o.inside_out = inwards;
+        }
     }
 
     /// `s x y z r`.
@@ -367,6 +375,7 @@ impl<'a> Reader<'a> {
             note(&mut self.notes.negative_spheres, e.line);
         }
         self.push(e, Shape::Sphere { center, radius: radius.abs() });
+        self.turn_inwards_if(radius < 0.0);
         Ok(())
     }
 
@@ -382,11 +391,13 @@ impl<'a> Reader<'a> {
         if base_radius == 0.0 && apex_radius == 0.0 {
             return Err(self.error(e.line, "`c`: both radii are 0".into()));
         }
-        if base_radius < 0.0 || apex_radius < 0.0 {
+        let inwards = base_radius < 0.0 || apex_radius < 0.0;
+        if inwards {
             note(&mut self.notes.negative_cones, e.line);
         }
         let (base_radius, apex_radius) = (base_radius.abs(), apex_radius.abs());
         self.push(e, Shape::Cone { base, base_radius, apex, apex_radius, capped: false });
+        self.turn_inwards_if(inwards);
         Ok(())
     }
 
@@ -453,8 +464,8 @@ impl<'a> Reader<'a> {
         for (what, first) in [("spheres", notes.negative_spheres), ("cones", notes.negative_cones)] {
             if let Some((line, count)) = first {
                 warnings.push(format!(
-                    "{file}:{line}: {count} {what} with negative radii (NFF: seen from inside only) use |r|; \
-                     every surface here is two-sided"
+                    "{file}:{line}: {count} {what} with negative radii (NFF: seen from inside only) face inwards; \
+                     every surface here is shaded two-sided"
                 ));
             }
         }

@@ -29,6 +29,8 @@ pub struct SceneSummary {
     pub directional_lights: usize,
     /// Spot lights.
     pub spot_lights: usize,
+    /// Area lights (rectangle, disk, sphere).
+    pub area_lights: usize,
     /// Materials used by some object, by kind (a material can be of several kinds).
     pub materials: MaterialKinds,
     /// World-space bounds of all objects: (min, max); inverted (min > max) when empty.
@@ -123,6 +125,7 @@ impl SceneSummary {
                 super::Light::Point { .. } => s.point_lights += 1,
                 super::Light::Directional { .. } => s.directional_lights += 1,
                 super::Light::Spot { .. } => s.spot_lights += 1,
+                super::Light::Area { .. } => s.area_lights += 1,
             }
         }
         s
@@ -131,7 +134,7 @@ impl SceneSummary {
     /// All lights.
     #[must_use]
     pub fn lights(&self) -> usize {
-        self.point_lights + self.directional_lights + self.spot_lights
+        self.point_lights + self.directional_lights + self.spot_lights + self.area_lights
     }
 
     /// All objects.
@@ -152,11 +155,12 @@ impl fmt::Display for SceneSummary {
         writeln!(f, "triangles    {} (in meshes and single)", self.total_triangles)?;
         writeln!(
             f,
-            "lights       {} ({} point, {} directional, {} spot)",
+            "lights       {} ({} point, {} directional, {} spot, {} area)",
             self.lights(),
             self.point_lights,
             self.directional_lights,
-            self.spot_lights
+            self.spot_lights,
+            self.area_lights
         )?;
         let m = self.materials;
         writeln!(
@@ -176,6 +180,9 @@ pub enum Feature {
     Lights,
     /// A thin-lens camera (depth of field): a4-antialias.
     ThinLens,
+    /// Area lights, rendered as point lights at their centres before a5 (soft
+    /// shadows): a5-shadows-reflect.
+    AreaLights,
     /// Mirror reflection (kr > 0): a5-shadows-reflect.
     Reflection,
     /// Transparency and refraction (kt > 0): a6-refract.
@@ -186,8 +193,14 @@ pub enum Feature {
 
 impl Feature {
     /// Every feature, in the order of the stages that add them.
-    pub const ALL: [Feature; 5] =
-        [Feature::Lights, Feature::ThinLens, Feature::Reflection, Feature::Refraction, Feature::Textures];
+    pub const ALL: [Feature; 6] = [
+        Feature::Lights,
+        Feature::ThinLens,
+        Feature::AreaLights,
+        Feature::Reflection,
+        Feature::Refraction,
+        Feature::Textures,
+    ];
 
     /// The stage that adds it and what it is called in a message.
     #[must_use]
@@ -195,6 +208,7 @@ impl Feature {
         match self {
             Feature::Lights => ("a2-shading", "shading"),
             Feature::ThinLens => ("a4-antialias", "depth of field"),
+            Feature::AreaLights => ("a5-shadows-reflect", "soft shadows"),
             Feature::Reflection => ("a5-shadows-reflect", "reflection"),
             Feature::Refraction => ("a6-refract", "refraction"),
             Feature::Textures => ("a7-textures", "texturing"),
@@ -207,6 +221,7 @@ impl Feature {
         match self {
             Feature::Lights => (s.lights(), "lights"),
             Feature::ThinLens => (usize::from(s.thin_lens), "thin-lens camera"),
+            Feature::AreaLights => (s.area_lights, "area lights' sizes (each is a point light at its centre)"),
             Feature::Reflection => (s.materials.mirror, "mirror materials"),
             Feature::Refraction => (s.materials.glass, "transparent materials"),
             Feature::Textures => (s.materials.textured, "textured materials"),

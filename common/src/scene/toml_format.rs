@@ -24,6 +24,9 @@
 //! point = { position = [5, 5, 5], color = [1, 1, 1], intensity = 1.0 }
 //! # also: directional = { direction, color, intensity }
 //! #       spot = { position, direction, angle (half-angle, degrees), falloff, color, intensity, attenuation }
+//! #       area lights (soft shadows, a5 on), each with color, intensity, attenuation and
+//! #       samples = n (an n × n stratified grid, default 4, at most 64):
+//! #       rectangle = { corner, edge1, edge2 }, disk = { center, normal, radius }, sphere = { center, radius }
 //!
 //! [[objects]]
 //! sphere = { center = [0, 0, 1], radius = 0.4 }
@@ -40,7 +43,9 @@
 //! OBJ, relative to the scene file; `@shared/…` is the third-party scene folder),
 //! `icosphere = { subdivisions }` and `torus = { major_radius, minor_radius }`
 //! (meshes the project generates). A `transform` is a list of `translate`,
-//! `rotate`, `scale` and `matrix` steps applied in the order written.
+//! `rotate`, `scale` and `matrix` steps applied in the order written. `inside_out = true`
+//! turns a closed surface inside out (its outward normal points in), e.g. the inner
+//! wall of a hollow glass ball.
 //!
 //! Every error names the file, line and column; unknown keys suggest the key
 //! that was probably meant.
@@ -56,7 +61,9 @@ use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use toml::Spanned;
 
 use super::error::{line_column, suggest};
-use super::{Light, Material, Mesh, NormalMode, Object, RenderSettings, Scene, SceneError, Shape, generate, obj, smf};
+use super::{
+    AreaShape, Light, Material, Mesh, NormalMode, Object, RenderSettings, Scene, SceneError, Shape, generate, obj, smf,
+};
 use crate::camera::{Camera, CameraSpec, ThinLens};
 use crate::color::Rgb;
 use crate::math::{DMat4, Vec3};
@@ -196,6 +203,38 @@ enum RawLight {
         intensity: Option<Real>,
         attenuation: Option<V3>,
     },
+    /// An area light: a parallelogram.
+    Rectangle {
+        corner: V3,
+        edge1: V3,
+        edge2: V3,
+        color: Option<RgbSpec>,
+        intensity: Option<Real>,
+        attenuation: Option<V3>,
+        /// n of the n × n sample grid.
+        samples: Option<i64>,
+    },
+    /// An area light: a disk.
+    Disk {
+        center: V3,
+        normal: V3,
+        radius: Real,
+        color: Option<RgbSpec>,
+        intensity: Option<Real>,
+        attenuation: Option<V3>,
+        /// n of the n × n sample grid.
+        samples: Option<i64>,
+    },
+    /// An area light: a sphere.
+    Sphere {
+        center: V3,
+        radius: Real,
+        color: Option<RgbSpec>,
+        intensity: Option<Real>,
+        attenuation: Option<V3>,
+        /// n of the n × n sample grid.
+        samples: Option<i64>,
+    },
 }
 
 #[derive(Deserialize)]
@@ -211,6 +250,8 @@ struct RawObject {
     cylinder: Option<Spanned<RawCylinder>>,
     material: Option<Spanned<String>>,
     transform: Option<Spanned<Vec<TransformStep>>>,
+    #[serde(default)]
+    inside_out: bool,
 }
 
 #[derive(Deserialize)]
@@ -641,7 +682,13 @@ impl<F: Fn(Range<usize>, String) -> SceneError> Builder<'_, F> {
                     .transpose()?
             }
         };
-        Ok(Object { name: o.name.clone(), shape, material, transform: transform.map(Box::new) })
+        Ok(Object {
+            name: o.name.clone(),
+            shape,
+            material,
+            transform: transform.map(Box::new),
+            inside_out: o.inside_out,
+        })
     }
 
     /// Loads (once) the mesh file of `raw`. With `file_materials`, the file's own
@@ -750,13 +797,6 @@ fn material(name: &str, m: &RawMaterial) -> Material {
 
 fn light(raw: &RawLight) -> Result<Light, String> {
     let power = |c: &Option<RgbSpec>, i: &Option<Real>| c.map_or(Rgb::ONE, |c| c.0) * i.map_or(1.0, |i| i.0);
-    let attenuation = |a: &Option<V3>| {
-        let a = a.map_or(Vec3::X, |a| a.0);
-        if a.min_element() < 0.0 || a == Vec3::ZERO {
-            return Err("light attenuation (c0, c1, c2) must be non-negative and not all zero");
-        }
-        Ok(a)
-    };
     Ok(match raw {
         RawLight::Point { position, color, intensity, attenuation: a } => {
             Light::Point { position: position.0, color: power(color, intensity), attenuation: attenuation(a)? }
@@ -787,7 +827,49 @@ fn light(raw: &RawLight) -> Result<Light, String> {
             direction: direction.0.as_dvec3().try_normalize().ok_or("light direction has zero length")?.as_vec3(),
             color: power(color, intensity),
         },
+        RawLight::Rectangle { corner, edge1, edge2, color, intensity, attenuation: a, samples } => {
+            if edge1.0.as_dvec3().cross(edge2.0.as_dvec3()).length_squared() == 0.0 {
+                return Err("rectangle light: its edges must be non-zero and not parallel".into());
+            }
+            let shape = AreaShape::Rectangle { corner: corner.0, edge1: edge1.0, edge2: edge2.0 };
+            area(shape, power(color, intensity), attenuation(a)?, *samples)?
+        }
+        RawLight::Disk { center, normal, radius, color, intensity, attenuation: a, samples } => {
+            let normal = normal.0.as_dvec3().try_normalize().ok_or("disk light normal has zero length")?.as_vec3();
+            let shape = AreaShape::Disk { center: center.0, normal, radius: positive_radius("disk", *radius)? };
+            area(shape, power(color, intensity), attenuation(a)?, *samples)?
+        }
+        RawLight::Sphere { center, radius, color, intensity, attenuation: a, samples } => {
+            let shape = AreaShape::Sphere { center: center.0, radius: positive_radius("sphere", *radius)? };
+            area(shape, power(color, intensity), attenuation(a)?, *samples)?
+        }
     })
+}
+
+/// The most samples per side of an area light: 64² = 4096 shadow rays per light per hit.
+pub const MAX_AREA_LIGHT_SAMPLES: i64 = 64;
+
+fn positive_radius(what: &str, r: Real) -> Result<f32, String> {
+    if r.0 > 0.0 { Ok(r.0) } else { Err(format!("{what} light radius must be positive, not {}", r.0)) }
+}
+
+fn area(shape: AreaShape, color: Rgb, attenuation: Vec3, samples: Option<i64>) -> Result<Light, String> {
+    let samples = samples.unwrap_or(4);
+    if !(1..=MAX_AREA_LIGHT_SAMPLES).contains(&samples) {
+        return Err(format!(
+            "area light samples = {samples}: it is n of an n × n grid, from 1 to {MAX_AREA_LIGHT_SAMPLES}"
+        ));
+    }
+    Ok(Light::Area { shape, color, attenuation, samples: samples as u32 })
+}
+
+/// A light's (c0, c1, c2): non-negative and not all zero; (1, 0, 0) by default.
+fn attenuation(a: &Option<V3>) -> Result<Vec3, &'static str> {
+    let a = a.map_or(Vec3::X, |a| a.0);
+    if a.min_element() < 0.0 || a == Vec3::ZERO {
+        return Err("light attenuation (c0, c1, c2) must be non-negative and not all zero");
+    }
+    Ok(a)
 }
 
 #[cfg(test)]
