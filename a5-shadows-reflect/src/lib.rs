@@ -55,19 +55,36 @@ impl Options {
     }
 }
 
-/// This stage's integrator: the Whitted recursion with opaque surfaces and mirrors.
-#[must_use]
-pub fn integrator(tree: RayTree) -> Whitted<Mirrors> {
-    Whitted { tree, optics: Mirrors }
-}
-
 /// Renders `scene` with this stage: a4's render with the Whitted integrator.
 ///
 /// # Errors
 /// Impossible ray-tree limits, an impossible camera, or render threads that cannot start.
 pub fn render(scene: &Scene, options: &Options, opts: &RenderOptions) -> Result<StageOutput, String> {
+    render_with(scene, options, opts, |_, _| Mirrors)
+}
+
+/// [`render`] with other [`whitted::Optics`]: how a later stage changes what surfaces
+/// do and keeps the recursion. `optics` is made for the scene as prepared (see
+/// [`a4_antialias::render_with`]) and its camera.
+///
+/// # Errors
+/// As [`render`].
+pub fn render_with<O, F>(
+    scene: &Scene,
+    options: &Options,
+    opts: &RenderOptions,
+    optics: F,
+) -> Result<StageOutput, String>
+where
+    O: whitted::Optics,
+    F: FnOnce(&Scene, &common::camera::Camera) -> O,
+{
     options.tree.check()?;
-    a4_antialias::render_with(scene, &options.antialias, opts, |_, _| integrator(options.tree))
+    let tree = options.tree;
+    a4_antialias::render_with(scene, &options.antialias, opts, |scene, camera| Whitted {
+        tree,
+        optics: optics(scene, camera),
+    })
 }
 
 /// The flags this stage adds: a4's, plus the limits of the ray tree and Haines'
@@ -124,10 +141,25 @@ impl Stage for A5ShadowsReflect {
     }
 
     fn render(scene: &Scene, flags: &WhittedFlags, opts: &RenderOptions) -> Result<StageOutput, String> {
-        let options = flags.options(scene)?;
-        let scene = if flags.spd { spd::scene(scene) } else { std::borrow::Cow::Borrowed(scene) };
-        flags.sampling.with_lens(&scene, |scene| render(scene, &options, opts))
+        render_flags(scene, flags, opts, render)
     }
+}
+
+/// Runs a stage's `render` as these flags ask: the options they give, Haines' size
+/// in `--spd` mode, and the lens of `--aperture`/`--focus-distance` (a6 and a7 take
+/// a5's flags and so share this).
+///
+/// # Errors
+/// Bad flags, or `render`'s error.
+pub fn render_flags(
+    scene: &Scene,
+    flags: &WhittedFlags,
+    opts: &RenderOptions,
+    render: fn(&Scene, &Options, &RenderOptions) -> Result<StageOutput, String>,
+) -> Result<StageOutput, String> {
+    let options = flags.options(scene)?;
+    let scene = if flags.spd { spd::scene(scene) } else { std::borrow::Cow::Borrowed(scene) };
+    flags.sampling.with_lens(&scene, |scene| render(scene, &options, opts))
 }
 
 #[cfg(test)]

@@ -125,8 +125,10 @@ struct Node<F> {
 
 impl<A: Aggregate, O: Optics> Integrator<A> for Whitted<O> {
     fn shade(&self, ray: &Ray, hit: Option<&Hit>, depth: u32, world: &World<'_, A>, stats: &mut RayStats) -> Rgb {
-        let node = Node { depth, weight: Rgb::ONE, footprint: self.optics.camera_footprint(ray) };
-        self.radiance(ray, hit, &node, world, stats)
+        // A camera inside a medium sees through it (a6: Beer's law) like any ray.
+        let along = hit.map_or(Rgb::ONE, |h| self.optics.along(world.scene, ray, h));
+        let node = Node { depth, weight: along, footprint: self.optics.camera_footprint(ray) };
+        along * self.radiance(ray, hit, &node, world, stats)
     }
 }
 

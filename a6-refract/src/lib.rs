@@ -1,13 +1,55 @@
-//! # a6-refract
+//! # Assignment 6: refraction
 //!
-//! Assignment 6 (refraction) will add: transparency, Snell refraction, total internal reflection, Fresnel and Beer's law.
+//! What this stage adds to a5-shadows-reflect:
+//! * [`refract`]: Snell's law, with an explicit total-internal-reflection branch;
+//! * [`fresnel`]: the exact unpolarised dielectric Fresnel term;
+//! * [`glass`]: transparent surfaces in the recursion — + kt ⊙ trace(refracted ray),
+//!   entering or leaving decided by the outward normal, total internal reflection,
+//!   `fresnel` weights, Beer's law inside an absorbing medium;
+//! * [`filtered_shadow`]: shadow rays through glass, dimmed by kt at each crossing;
+//! * [`orientation`]: the check that closed transparent meshes face outward.
 //!
-//! Built so far: the math, as pure functions: [`refract`] (Snell's law with an
-//! explicit total-internal-reflection branch) and [`fresnel`] (the exact dielectric
-//! Fresnel term). Otherwise this stage is still the previous one, a5-shadows-reflect,
-//! unchanged.
+//! The recursion, shadow rays, area lights, sampling and intersection are a5's and
+//! earlier stages', unchanged: [`render`] is a5's render with [`glass::Glass`] as
+//! the optics in place of a5's mirrors. Haines' `--spd` mode now counts refraction
+//! rays too.
 
+pub mod filtered_shadow;
 pub mod fresnel;
+pub mod glass;
+pub mod orientation;
 pub mod refract;
 
-pub use a5_shadows_reflect::*;
+use a5_shadows_reflect::{Options, WhittedFlags};
+use common::cli::{Stage, StageOutput};
+use common::render::RenderOptions;
+use common::scene::Scene;
+use common::scene::summary::Feature;
+
+pub use crate::glass::Glass;
+
+/// Renders `scene` with this stage: a5's render with glass.
+///
+/// # Errors
+/// As [`a5_shadows_reflect::render`].
+pub fn render(scene: &Scene, options: &Options, opts: &RenderOptions) -> Result<StageOutput, String> {
+    a5_shadows_reflect::render_with(scene, options, opts, |scene, _| Glass::new(scene))
+}
+
+/// This stage on the shared command line (a5's flags: it adds none).
+pub struct A6Refract;
+
+impl Stage for A6Refract {
+    type Flags = WhittedFlags;
+    const IGNORES: &'static [Feature] = &[Feature::Textures];
+
+    fn notes(scene: &Scene, flags: &WhittedFlags) -> Vec<String> {
+        let mut notes = a5_shadows_reflect::A5ShadowsReflect::notes(scene, flags);
+        notes.extend(orientation::inward_glass(scene));
+        notes
+    }
+
+    fn render(scene: &Scene, flags: &WhittedFlags, opts: &RenderOptions) -> Result<StageOutput, String> {
+        a5_shadows_reflect::render_flags(scene, flags, opts, render)
+    }
+}

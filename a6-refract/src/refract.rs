@@ -59,13 +59,8 @@ pub fn refract(wi: Vec3, n: Vec3, eta: f32) -> Option<Vec3> {
     Some(-wi / eta + (cos_i / eta - cos_t) * n)
 }
 
-/// The mirror direction of `wi` about `n` (both pointing away from the surface):
-/// `2(n·wi)n − wi`, where TIR sends the light.
-#[inline]
-#[must_use]
-pub fn reflect(wi: Vec3, n: Vec3) -> Vec3 {
-    2.0 * n.dot(wi) * n - wi
-}
+/// The mirror direction (a5's), where total internal reflection sends the light.
+pub use a5_shadows_reflect::mirror::reflect;
 
 /// **Teaching baseline, not on the render path.** The slides' formula with the
 /// square root taken unguarded and no TIR branch: NaN past the critical angle.
