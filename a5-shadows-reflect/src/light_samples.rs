@@ -56,13 +56,14 @@ pub fn shading_seed(ray: &Ray, depth: u32) -> u32 {
 }
 
 /// Calls `f` with every point light of `light` (index `index` in the scene) seen
-/// from `p`, jittered from `seed` ([`shading_seed`]). Points from which a light has
-/// no direction (it sits on `p`, or `p` is outside a spot's cone) are skipped.
+/// from `p`, jittered from `seed()` ([`shading_seed`]; asked for only by area lights,
+/// so that a scene without them never hashes). Points from which a light has no
+/// direction (it sits on `p`, or `p` is outside a spot's cone) are skipped.
 #[inline]
-pub fn for_each<F: FnMut(&LightPoint)>(light: &Light, index: u32, p: Vec3, seed: u32, mut f: F) {
+pub fn for_each<S: Fn() -> u32, F: FnMut(&LightPoint)>(light: &Light, index: u32, p: Vec3, seed: S, mut f: F) {
     match *light {
         Light::Area { shape, color, attenuation, samples } if samples > 1 => {
-            let n = samples;
+            let (n, seed) = (samples, seed());
             let share = color / (n * n) as f32;
             for a in 0..n {
                 for b in 0..n {
@@ -135,7 +136,7 @@ mod tests {
     #[test]
     fn samples_stay_in_their_strata_and_share_the_colour() {
         let mut points = Vec::new();
-        for_each(&rectangle(4), 0, Vec3::ZERO, 7, |s| points.push(*s));
+        for_each(&rectangle(4), 0, Vec3::ZERO, || 7, |s| points.push(*s));
         assert_eq!(points.len(), 16);
         for (i, s) in points.iter().enumerate() {
             let q = s.position.unwrap();
@@ -148,14 +149,14 @@ mod tests {
         }
         // Another seed, other jitter.
         let mut other = Vec::new();
-        for_each(&rectangle(4), 0, Vec3::ZERO, 8, |s| other.push(s.position.unwrap()));
+        for_each(&rectangle(4), 0, Vec3::ZERO, || 8, |s| other.push(s.position.unwrap()));
         assert_ne!(other, points.iter().map(|s| s.position.unwrap()).collect::<Vec<_>>());
     }
 
     #[test]
     fn one_sample_is_the_point_light_at_the_centre() {
         let mut points = Vec::new();
-        for_each(&rectangle(1), 0, Vec3::new(0.3, 0.0, 0.2), 7, |s| points.push(*s));
+        for_each(&rectangle(1), 0, Vec3::new(0.3, 0.0, 0.2), || 7, |s| points.push(*s));
         let point = Light::Point { position: Vec3::new(0.0, 4.0, 0.0), color: Rgb::splat(2.0), attenuation: Vec3::X };
         assert_eq!(points.len(), 1);
         assert_eq!(points[0].sample, light::sample(&point, Vec3::new(0.3, 0.0, 0.2)).unwrap());

@@ -192,7 +192,7 @@ impl<O: Optics> Whitted<O> {
             return color;
         }
         let wo = -ray.dir.normalize();
-        let seed = light_samples::shading_seed(ray, depth);
+        let seed = || light_samples::shading_seed(ray, depth);
         for (i, light) in scene.lights.iter().enumerate() {
             light_samples::for_each(light, i as u32, hit.point, seed, |point| {
                 let Some(term) = phong::direct(&shading.phong, shading.normal, wo, &point.sample) else { return };

@@ -272,10 +272,16 @@ fn a_half_covered_rectangle_light_is_exactly_half_visible() {
         assert_eq!(floor_hit.point, Vec3::ZERO);
         for seed in 0..20 {
             let (mut visible, mut all) = (0, 0);
-            light_samples::for_each(&light, 0, floor_hit.point, seed, |p: &LightPoint| {
-                all += 1;
-                visible += usize::from(!shadow::blocked(&world, &floor_hit, p, &mut RayStats::default()));
-            });
+            light_samples::for_each(
+                &light,
+                0,
+                floor_hit.point,
+                || seed,
+                |p: &LightPoint| {
+                    all += 1;
+                    visible += usize::from(!shadow::blocked(&world, &floor_hit, p, &mut RayStats::default()));
+                },
+            );
             assert_eq!((visible, all), ((n * n / 2) as usize, (n * n) as usize), "n = {n}, seed {seed}");
         }
     }
@@ -300,9 +306,15 @@ fn an_on_axis_disk_light_converges_to_the_closed_form() {
             let squares: f64 = (0..32)
                 .map(|seed| {
                     let mut sum = 0.0f64;
-                    light_samples::for_each(&disk(n), 0, Vec3::ZERO, seed, |p| {
-                        sum += f64::from(p.sample.irradiance.x) * f64::from(p.sample.direction.y);
-                    });
+                    light_samples::for_each(
+                        &disk(n),
+                        0,
+                        Vec3::ZERO,
+                        || seed,
+                        |p| {
+                            sum += f64::from(p.sample.irradiance.x) * f64::from(p.sample.direction.y);
+                        },
+                    );
                     (sum - exact).powi(2)
                 })
                 .sum();
