@@ -284,6 +284,7 @@ fn sphereflake_scene(levels: u32, size: u32) -> Scene {
         materials: vec![material],
         lights: lights.to_vec(),
         objects,
+        textures: Vec::new(),
     }
 }
 
@@ -301,6 +302,7 @@ fn icosphere_scene(subdivisions: u32, size: u32) -> Scene {
         materials: vec![Material { ks: 0.4, ..Material::default() }],
         lights: vec![Light::Point { position: Vec3::new(4.0, 5.0, 6.0), color: Vec3::ONE, attenuation: Vec3::X }],
         objects: vec![Object { name: None, shape: Shape::Mesh(Arc::new(mesh)), material: 0, transform: None }],
+        textures: Vec::new(),
     }
 }
 

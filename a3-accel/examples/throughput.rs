@@ -191,6 +191,7 @@ fn main() -> Result<(), String> {
         materials: vec![Material::default()],
         lights: Vec::new(),
         objects: vec![Object { name: None, shape: Shape::Mesh(Arc::new(mesh.clone())), material: 0, transform: None }],
+        textures: Vec::new(),
     };
     println!("mesh {} ({triangles} triangles)", path.display());
 

@@ -22,6 +22,7 @@ pub fn looking_down_z(size: u32) -> Scene {
         materials: vec![Material::default()],
         lights: Vec::new(),
         objects: Vec::new(),
+        textures: Vec::new(),
     }
 }
 

@@ -116,6 +116,7 @@ fn scene_with(objects: Vec<Object>) -> Scene {
         materials: vec![Material::default()],
         lights: Vec::new(),
         objects,
+        textures: Vec::new(),
     }
 }
 

@@ -13,6 +13,7 @@ pub mod obj;
 pub mod polygon;
 pub mod smf;
 pub mod summary;
+pub mod texture;
 pub mod toml_format;
 
 use std::path::PathBuf;
@@ -24,6 +25,7 @@ use crate::math::{Vec2, Vec3};
 use crate::transform::Transform;
 
 pub use error::SceneError;
+pub use texture::{Texture, TextureBindings};
 
 /// A complete scene.
 #[derive(Clone, Debug)]
@@ -44,6 +46,8 @@ pub struct Scene {
     pub lights: Vec<Light>,
     /// The objects, in scene order: `Hit::object` indexes this list.
     pub objects: Vec<Object>,
+    /// The texture table (a7); materials bind textures by index into it.
+    pub textures: Vec<Texture>,
 }
 
 /// Image size, the camera's lens and the limits of the ray tree.
@@ -94,8 +98,8 @@ pub struct Material {
     pub absorption: Rgb,
     /// Whether reflection and transmission are weighted by the Fresnel term.
     pub fresnel: bool,
-    /// An image texture for C, as a path (a7 loads it).
-    pub texture: Option<PathBuf>,
+    /// Textures bound to C, ks, kr and the bump (indices into [`Scene::textures`]).
+    pub textures: TextureBindings,
 }
 
 impl Default for Material {
@@ -114,7 +118,7 @@ impl Default for Material {
             ior: 1.0,
             absorption: Rgb::ZERO,
             fresnel: false,
-            texture: None,
+            textures: TextureBindings::default(),
         }
     }
 }

@@ -20,14 +20,14 @@ use crate::math::Vec3;
 /// The mesh loader's error, or a mesh with no triangles.
 pub fn load(path: &Path, warnings: &mut Vec<String>) -> Result<Scene, SceneError> {
     let is_smf = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("smf"));
-    let (mut mesh, mut materials) = if is_smf {
+    let (mut mesh, mut materials, textures) = if is_smf {
         // SMF files have no normals: ask for area-weighted smooth ones (a2 on).
         let mut mesh = smf::load(path, warnings)?;
         mesh.normal_mode = NormalMode::Smooth;
-        (mesh, Vec::new())
+        (mesh, Vec::new(), Vec::new())
     } else {
         let model = obj::load(path, warnings)?;
-        (model.mesh, model.materials)
+        (model.mesh, model.materials, model.textures)
     };
     if mesh.dropped_degenerate > 0 {
         warnings.push(format!("{}: dropped {} zero-area faces", path.display(), mesh.dropped_degenerate));
@@ -55,5 +55,6 @@ pub fn load(path: &Path, warnings: &mut Vec<String>) -> Result<Scene, SceneError
         materials,
         lights: vec![Light::Point { position: light_at, color: Rgb::ONE, attenuation: Vec3::X }],
         objects: vec![Object { name: None, shape: Shape::Mesh(Arc::new(mesh)), material: 0, transform: None }],
+        textures,
     })
 }

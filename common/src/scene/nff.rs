@@ -61,7 +61,9 @@ use std::collections::HashMap;
 use std::path::Path;
 use std::sync::Arc;
 
-use super::{Light, Material, Mesh, NormalMode, Object, RenderSettings, Scene, SceneError, Shape, polygon};
+use super::{
+    Light, Material, Mesh, NormalMode, Object, RenderSettings, Scene, SceneError, Shape, TextureBindings, polygon,
+};
 use crate::camera::{Camera, CameraSpec};
 use crate::color::Rgb;
 use crate::math::Vec3;
@@ -332,7 +334,7 @@ impl<'a> Reader<'a> {
                 ior,
                 absorption: Rgb::ZERO,
                 fresnel: false,
-                texture: None,
+                textures: TextureBindings::default(),
             });
         }
         self.current = Some(index);
@@ -473,6 +475,7 @@ impl<'a> Reader<'a> {
             materials: self.materials,
             lights,
             objects: self.objects,
+            textures: Vec::new(),
         })
     }
 }
@@ -568,7 +571,7 @@ mod tests {
                 ior: 1.0,
                 absorption: Rgb::ZERO,
                 fresnel: false,
-                texture: None,
+                textures: TextureBindings::default(),
             }
         );
         assert_eq!((f2.kt, f2.ior), (Rgb::splat(0.9), 1.0), "ior 0 on a transparent material means 1");

@@ -32,17 +32,28 @@
 //! | `illum 3` | mirror: `kr` = Ks | |
 //! | `illum 4`, `6`, `7` | glass: `kt` = (1 − d) grey if d < 1, else 0.9 grey; `kr` = Ks | |
 //! | `illum 5`, `7` | `fresnel` = true (5 is a Fresnel mirror: `kr` = Ks) | |
-//! | `map_Kd [-options] file` | `texture` = file, relative to the MTL file | none |
+//! | `map_Kd [-options] file` | a texture for C (sRGB image), relative to the MTL file | none |
+//! | `bump` / `map_bump` / `map_Bump [-options] file` | a bump map (linear image) | none |
 //!
-//! Other keys (`Ke`, `Tf`, `map_Bump`, …) are ignored.
+//! Texture options: `-clamp on|off` (clamp or repeat, MTL's default, in both axes),
+//! `-s u [v [w]]` and `-o u [v [w]]` (the texture coordinates become s⊙uv + o; the
+//! defaults are 1 and 0), and on a bump map `-bm mult` (its scale, default 1). Other
+//! options (`-blendu`, `-mm`, `-type`, …) are skipped. A texture is only a warning
+//! when something is wrong with it — a file that is not there, a bad option, or a
+//! mesh without texture coordinates (`vt`) — and the material is then untextured.
+//! Textures are images bound through the [`ObjModel::textures`] table.
+//!
+//! Other keys (`Ke`, `Tf`, `map_Ks`, …) are ignored.
 
 use std::cell::RefCell;
 use std::path::{Path, PathBuf};
 
 use super::error::line_column;
+use super::texture::{Bump, Encoding, Origin, Texture, TextureKind, Wrap, add_texture};
 use super::{Material, Mesh, SceneError};
 use crate::color::Rgb;
-use crate::math::{Vec2, Vec3};
+use crate::math::{DMat4, DVec3, Vec2, Vec3};
+use crate::transform::Transform;
 
 /// An OBJ mesh with the materials its triangles use.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -54,6 +65,9 @@ pub struct ObjModel {
     /// The libraries' materials in file order, plus the default material (last) if
     /// some face has no `usemtl` or names a material no library defines.
     pub materials: Vec<Material>,
+    /// The image textures the materials bind (`map_Kd`, `bump`), each once; the
+    /// materials' [`TextureBindings`](super::TextureBindings) index this table.
+    pub textures: Vec<Texture>,
 }
 
 /// Reads the OBJ file at `path` with its MTL libraries. Material problems are pushed
@@ -103,10 +117,9 @@ pub fn load(path: &Path, warnings: &mut Vec<String>) -> Result<ObjModel, SceneEr
     }
     let tobj_materials = tobj_materials.unwrap_or_default();
     // tobj appends each library's materials in turn: material i's folder is dirs[i].
-    let dirs: Vec<&Path> =
-        libraries.iter().flat_map(|l| std::iter::repeat_n(l.dir.as_path(), *l.loaded.as_ref().unwrap_or(&0))).collect();
-    let mut materials: Vec<Material> =
-        tobj_materials.iter().enumerate().map(|(i, m)| material(m, dirs.get(i).copied().unwrap_or(dir))).collect();
+    let library_of: Vec<&Library> =
+        libraries.iter().flat_map(|l| std::iter::repeat_n(l, *l.loaded.as_ref().unwrap_or(&0))).collect();
+    let mut materials: Vec<Material> = tobj_materials.iter().map(material).collect();
     let mut undefined: Vec<(usize, &str)> = Vec::new();
     for &(line, name) in &scan.usemtl {
         if !undefined.iter().any(|u| u.1 == name) && !tobj_materials.iter().any(|m| m.name == name) {
@@ -146,7 +159,75 @@ pub fn load(path: &Path, warnings: &mut Vec<String>) -> Result<ObjModel, SceneEr
         materials.push(Material::default());
     }
     mesh.drop_degenerate();
-    Ok(ObjModel { mesh, materials })
+
+    // Textures, once the mesh is known: without `vt` a map cannot be placed.
+    let mut textures = Vec::new();
+    for (i, m) in materials.iter_mut().enumerate() {
+        // A material no triangle uses needs no texture (and gets no warnings).
+        let Some(library) = library_of.get(i).filter(|_| mesh.triangle_materials.contains(&(i as u32))) else {
+            continue;
+        };
+        for statement in library.statements.iter().filter(|s| s.material == m.name) {
+            let place = format!("{}:{}", library.file.display(), statement.line);
+            let texture = match texture(statement, library) {
+                Ok(t) => t,
+                Err(why) => {
+                    warnings.push(format!("{place}: `{}`: {why}; material `{}` is untextured", statement.key, m.name));
+                    continue;
+                }
+            };
+            if mesh.uvs.is_empty() {
+                warnings.push(format!(
+                    "{place}: `{}` on a mesh without texture coordinates (vt) in {}; material `{}` is untextured",
+                    statement.key,
+                    path.display(),
+                    m.name
+                ));
+                continue;
+            }
+            let index = add_texture(&mut textures, texture);
+            if statement.key == "map_Kd" {
+                m.textures.color = Some(index);
+            } else {
+                let scale = texture_statement(&statement.spec).map_or(1.0, |s| s.bump_multiplier);
+                m.textures.bump = Some(Bump { texture: index, scale });
+            }
+        }
+    }
+    Ok(ObjModel { mesh, materials, textures })
+}
+
+/// The image texture of an MTL statement, resolved against its library's folder.
+fn texture(statement: &MtlTexture, library: &Library) -> Result<Texture, String> {
+    let s = texture_statement(&statement.spec)?;
+    if s.file.is_empty() {
+        return Err("no file named".into());
+    }
+    let path = library.dir.join(s.file);
+    if !path.is_file() {
+        return Err(format!("texture file `{}` not found", path.display()));
+    }
+    // uv' = s⊙uv + o is the inverse of the pattern → uv transform.
+    let uv_from_pattern = DMat4::from_translation(DVec3::from_array(s.offset.map(f64::from)))
+        * DMat4::from_scale(DVec3::from_array(s.scale.map(f64::from)));
+    let transform = if uv_from_pattern == DMat4::IDENTITY {
+        None
+    } else {
+        if s.scale.contains(&0.0) {
+            return Err("`-s` with a zero scale".into());
+        }
+        Some(Box::new(Transform::new(uv_from_pattern.inverse()).map_err(|e| format!("`-s`/`-o`: {e}"))?))
+    };
+    let bump = statement.key != "map_Kd";
+    Ok(Texture {
+        name: s.file.to_string(),
+        kind: TextureKind::Image { path, encoding: if bump { Encoding::Linear } else { Encoding::Srgb } },
+        mapping: None,
+        wrap: s.clamp.then_some([Wrap::Clamp; 2]),
+        filter: None,
+        transform,
+        origin: Origin { file: Some(library.file.clone()), line: Some(statement.line), column: None },
+    })
 }
 
 /// A warning in the `file:line: message` form of errors (no line if `line` is 0).
@@ -273,18 +354,56 @@ fn bad_number(text: &str) -> Option<(usize, String)> {
     })
 }
 
-/// One material library as loaded: its directory, and how many materials it gave
-/// or why it failed.
+/// One material library as loaded: its file and directory, how many materials it
+/// gave or why it failed, and its texture statements.
 struct Library {
+    file: PathBuf,
     dir: PathBuf,
     loaded: Result<usize, String>,
+    statements: Vec<MtlTexture>,
+}
+
+/// A texture statement of an MTL file: `map_Kd …` or `bump …` of a material.
+struct MtlTexture {
+    /// The material it belongs to (the last `newmtl` before it).
+    material: String,
+    /// `map_Kd`, or `bump` for any spelling of a bump map.
+    key: &'static str,
+    /// The rest of the line: options and file name.
+    spec: String,
+    /// 1-based line.
+    line: usize,
+}
+
+/// The texture statements of an MTL text (the last of a kind in a material wins, as in tobj).
+fn texture_statements(text: &str) -> Vec<MtlTexture> {
+    let mut material = String::new();
+    let mut statements: Vec<MtlTexture> = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let line = line.trim_start();
+        let (word, rest) = line.split_once(char::is_whitespace).unwrap_or((line, ""));
+        let key = match word {
+            "newmtl" => {
+                material = rest.trim().to_string();
+                continue;
+            }
+            "map_Kd" | "map_kd" => "map_Kd",
+            "bump" | "map_bump" | "map_Bump" => "bump",
+            _ => continue,
+        };
+        statements.retain(|s| !(s.material == material && s.key == key));
+        statements.push(MtlTexture { material: material.clone(), key, spec: rest.trim().to_string(), line: i + 1 });
+    }
+    statements
 }
 
 /// Loads the MTL file `file` for tobj. Lines that would make tobj panic or fail are
 /// found first, so the reason names the line.
 fn load_library(file: &Path) -> (Library, tobj::MTLLoadResult) {
     let dir = file.parent().unwrap_or(Path::new("")).to_path_buf();
-    let fail = |why: String, error| (Library { dir: dir.clone(), loaded: Err(why) }, Err(error));
+    let fail = |why: String, error| {
+        (Library { file: file.to_path_buf(), dir: dir.clone(), loaded: Err(why), statements: Vec::new() }, Err(error))
+    };
     let text = match std::fs::read_to_string(file) {
         Ok(text) => text,
         Err(e) => return fail(format!("cannot read {}: {e}", file.display()), tobj::LoadError::OpenFileFailed),
@@ -293,7 +412,11 @@ fn load_library(file: &Path) -> (Library, tobj::MTLLoadResult) {
         return fail(format!("{}:{line}: {why}", file.display()), tobj::LoadError::MaterialParseError);
     }
     match tobj::load_mtl_buf(&mut text.as_bytes()) {
-        Ok((materials, names)) => (Library { dir, loaded: Ok(materials.len()) }, Ok((materials, names))),
+        Ok((materials, names)) => {
+            let statements = texture_statements(&text);
+            let library = Library { file: file.to_path_buf(), dir, loaded: Ok(materials.len()), statements };
+            (library, Ok((materials, names)))
+        }
         Err(e) => fail(format!("{}: {e}", file.display()), e),
     }
 }
@@ -329,8 +452,8 @@ fn bad_mtl_line(text: &str) -> Option<(usize, String)> {
 }
 
 /// Maps an MTL material onto the course's material model (the table in the module
-/// documentation); a texture is resolved relative to `dir`, the MTL file's folder.
-fn material(m: &tobj::Material, dir: &Path) -> Material {
+/// documentation), textures apart.
+fn material(m: &tobj::Material) -> Material {
     let rgb = |c: [f32; 3]| Rgb::from_array(c);
     let color = m.diffuse.map_or(Rgb::splat(0.8), rgb);
     let ka = match m.ambient {
@@ -360,19 +483,41 @@ fn material(m: &tobj::Material, dir: &Path) -> Material {
         kt,
         ior: m.optical_density.filter(|&n| n > 0.0).unwrap_or(1.0),
         fresnel: matches!(illum, 5 | 7),
-        texture: m.diffuse_texture.as_deref().map(texture_file).filter(|f| !f.is_empty()).map(|f| dir.join(f)),
         ..Material::default()
     }
 }
 
-/// The file name in a texture statement such as `-s 2 2 1 -clamp on wood.png`: the
-/// options and their values are skipped (names may contain spaces); after an
-/// unknown option, the last word is taken.
-fn texture_file(spec: &str) -> &str {
+/// A texture statement's options and file, as in `-s 2 2 1 -clamp on wood.png`.
+#[derive(Clone, Debug, PartialEq)]
+struct TextureStatement<'a> {
+    /// The file name (it may contain spaces).
+    file: &'a str,
+    /// `-clamp on`.
+    clamp: bool,
+    /// `-s u v w` (default 1 1 1).
+    scale: [f32; 3],
+    /// `-o u v w` (default 0 0 0).
+    offset: [f32; 3],
+    /// `-bm mult` (default 1).
+    bump_multiplier: f32,
+}
+
+/// Reads the options of a texture statement and finds its file name: the options
+/// and their values are read or skipped (names may contain spaces); after an
+/// unknown option, the last word is taken as the file.
+///
+/// # Errors
+/// A value that is missing or not what its option takes (`-clamp maybe`, `-s x`).
+fn texture_statement(spec: &str) -> Result<TextureStatement<'_>, String> {
     fn split_word(s: &str) -> (&str, &str) {
         let end = s.find(char::is_whitespace).unwrap_or(s.len());
         (&s[..end], s[end..].trim_start())
     }
+    let number = |flag: &str, w: &str| match w.parse::<f32>() {
+        Ok(x) if x.is_finite() => Ok(x),
+        _ => Err(format!("`{flag}` takes numbers, not `{w}`")),
+    };
+    let mut s = TextureStatement { file: "", clamp: false, scale: [1.0; 3], offset: [0.0; 3], bump_multiplier: 1.0 };
     let mut rest = spec.trim();
     while rest.starts_with('-') {
         let (flag, after) = split_word(rest);
@@ -380,18 +525,38 @@ fn texture_file(spec: &str) -> &str {
             "-blendu" | "-blendv" | "-cc" | "-clamp" | "-bm" | "-boost" | "-texres" | "-imfchan" | "-type" => (1, 1),
             "-mm" => (2, 2),
             "-o" | "-s" | "-t" => (1, 3),
-            _ => return spec.split_ascii_whitespace().last().unwrap_or(""),
+            _ => {
+                s.file = spec.split_ascii_whitespace().last().unwrap_or("");
+                return Ok(s);
+            }
         };
         rest = after;
         for k in 0..max {
             let (value, after) = split_word(rest);
+            if value.is_empty() {
+                return Err(format!("`{flag}` needs a value"));
+            }
             if k >= min && value.parse::<f32>().is_err() {
                 break;
+            }
+            match flag {
+                "-clamp" => {
+                    s.clamp = match value {
+                        "on" => true,
+                        "off" => false,
+                        _ => return Err(format!("`-clamp` takes `on` or `off`, not `{value}`")),
+                    }
+                }
+                "-s" => s.scale[k] = number(flag, value)?,
+                "-o" => s.offset[k] = number(flag, value)?,
+                "-bm" => s.bump_multiplier = number(flag, value)?,
+                _ => {}
             }
             rest = after;
         }
     }
-    rest
+    s.file = rest;
+    Ok(s)
 }
 
 #[cfg(test)]
@@ -423,13 +588,32 @@ mod tests {
     }
 
     #[test]
-    fn texture_options_are_skipped() {
-        assert_eq!(texture_file("wood.png"), "wood.png");
-        assert_eq!(texture_file("-s 2 2 1 -o 0.5 textures/checker.png"), "textures/checker.png");
-        assert_eq!(texture_file("-o 0.1 diffuse.jpg"), "diffuse.jpg");
-        assert_eq!(texture_file("-clamp on -bm 0.5 -mm 0 1 -type sphere sky.png"), "sky.png");
-        assert_eq!(texture_file("this diffuse texture has spaces.jpg"), "this diffuse texture has spaces.jpg");
-        assert_eq!(texture_file("-unknown x y.png"), "y.png");
+    fn texture_options_are_read_or_skipped() {
+        let file = |spec| texture_statement(spec).unwrap().file;
+        assert_eq!(file("wood.png"), "wood.png");
+        assert_eq!(file("-s 2 2 1 -o 0.5 textures/checker.png"), "textures/checker.png");
+        assert_eq!(file("-o 0.1 diffuse.jpg"), "diffuse.jpg");
+        assert_eq!(file("-clamp on -bm 0.5 -mm 0 1 -type sphere sky.png"), "sky.png");
+        assert_eq!(file("this diffuse texture has spaces.jpg"), "this diffuse texture has spaces.jpg");
+        assert_eq!(file("-unknown x y.png"), "y.png");
+
+        let s = texture_statement("-clamp on -s 2 3 -o 0.5 0.25 0.125 -bm 0.75 a b.png").unwrap();
+        assert_eq!(
+            s,
+            TextureStatement {
+                file: "a b.png",
+                clamp: true,
+                scale: [2.0, 3.0, 1.0],
+                offset: [0.5, 0.25, 0.125],
+                bump_multiplier: 0.75
+            }
+        );
+        let s = texture_statement("-clamp off -s 4 w.png").unwrap();
+        assert_eq!((s.clamp, s.scale, s.offset, s.bump_multiplier), (false, [4.0, 1.0, 1.0], [0.0; 3], 1.0));
+        let e = |spec| texture_statement(spec).unwrap_err();
+        assert_eq!(e("-clamp maybe w.png"), "`-clamp` takes `on` or `off`, not `maybe`");
+        assert_eq!(e("-s x w.png"), "`-s` takes numbers, not `x`");
+        assert_eq!(e("-bm"), "`-bm` needs a value");
     }
 
     #[test]
@@ -459,6 +643,7 @@ mod tests {
     fn materials_map_and_missing_ones_warn() {
         let mtl = "newmtl glass\nKd 0.5 0.25 0\nKa 0.25 0.25 0.25\nKs 0.5 0.5 0.5\nNi 1.5\nd 0.25\nillum 7\n\
                    map_Kd -s 2 2 1 tex/wood.png\nnewmtl mirror\nKs 0.9 0.9 0.9\nillum 3\n";
+        // The mesh has no vt: the map_Kd is a warning and glass stays untextured.
         let obj = "mtllib m.mtl\nmtllib gone.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nusemtl glass\nf 1 2 3\n\
                    usemtl nowhere\nf 1 2 3\nusemtl mirror\nf 3 2 1\n";
         let dir = scratch("mtl", &[("m.mtl", mtl), ("t.obj", obj)]);
@@ -471,16 +656,75 @@ mod tests {
         assert_eq!(glass.color, Rgb::new(0.5, 0.25, 0.0));
         assert_eq!((glass.ka, glass.kd, glass.ks, glass.ior, glass.fresnel), (0.5, 1.0, 0.5, 1.5, true));
         assert_eq!((glass.kt, glass.kr, glass.specular_color), (Rgb::splat(0.75), Rgb::splat(0.5), Rgb::ONE));
-        assert_eq!(glass.texture.as_deref(), Some(dir.join("tex/wood.png").as_path()));
+        assert!(glass.textures.is_empty() && model.textures.is_empty());
         let mirror = &model.materials[1];
         assert_eq!((mirror.color, mirror.ka, mirror.kr, mirror.kt), (Rgb::splat(0.8), 0.1, Rgb::splat(0.9), Rgb::ZERO));
         assert_eq!(mirror.shininess, 32.0);
-        assert_eq!(warnings.len(), 2, "{warnings:?}");
+        assert_eq!(warnings.len(), 3, "{warnings:?}");
         assert!(
             warnings[0].contains("t.obj:2: material library not loaded") && warnings[0].contains("gone.mtl"),
             "{warnings:?}"
         );
         assert!(warnings[1].contains("t.obj:9: no material library defines `nowhere` (line 9);"), "{warnings:?}");
+        let missing = format!(
+            "{}:8: `map_Kd`: texture file `{}` not found; material `glass` is untextured",
+            dir.join("m.mtl").display(),
+            dir.join("tex/wood.png").display()
+        );
+        assert_eq!(warnings[2], missing);
+    }
+
+    #[test]
+    fn map_kd_and_bump_bind_textures_once() {
+        let mtl = "newmtl a\nKd 1 1 1\nmap_Kd -clamp on -s 2 4 -o 0.5 0.25 tex.png\nbump -bm 0.25 height.png\n\
+                   newmtl b\nmap_Kd -s 2 4 -o 0.5 0.25 -clamp on tex.png\nnewmtl c\nmap_Kd tex.png\n\
+                   newmtl d\nmap_Kd -clamp sometimes tex.png\n";
+        let quad = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n";
+        let obj = format!(
+            "mtllib m.mtl\n{quad}usemtl a\nf 1/1 2/2 3/3\nusemtl b\nf 1/1 2/2 3/3\nusemtl c\nf 1/1 3/3 2/2\n\
+             usemtl d\nf 1/1 3/3 2/2\n"
+        );
+        let dir = scratch("maps", &[("m.mtl", mtl), ("t.obj", &obj)]);
+        let png = crate::image::Image::filled(2, 2, Rgb::splat(0.5));
+        png.write_png(dir.join("tex.png")).unwrap();
+        png.write_png(dir.join("height.png")).unwrap();
+        let mut warnings = Vec::new();
+        let model = load(&dir.join("t.obj"), &mut warnings).unwrap();
+        let [a, b, c, d] = &model.materials[..] else { panic!("{:?}", model.materials) };
+        // a and b bind the same image with the same options: one texture.
+        assert_eq!(
+            (a.textures.color, b.textures.color, c.textures.color, d.textures.color),
+            (Some(0), Some(0), Some(2), None)
+        );
+        assert_eq!(a.textures.bump, Some(Bump { texture: 1, scale: 0.25 }));
+        assert_eq!(model.textures.len(), 3);
+        let [tex, height, plain] = &model.textures[..] else { unreachable!() };
+        assert_eq!(tex.kind, TextureKind::Image { path: dir.join("tex.png"), encoding: Encoding::Srgb });
+        assert_eq!(height.kind, TextureKind::Image { path: dir.join("height.png"), encoding: Encoding::Linear });
+        assert_eq!((tex.wrap, plain.wrap, plain.transform.is_none()), (Some([Wrap::Clamp; 2]), None, true));
+        assert_eq!((tex.origin.file.as_deref(), tex.origin.line), (Some(dir.join("m.mtl").as_path()), Some(3)));
+        // -s 2 4 -o 0.5 0.25: the pattern at uv is the image at (2u + 0.5, 4v + 0.25).
+        let t = tex.transform.as_ref().unwrap();
+        let at = t.object_from_world.transform_point3(Vec3::new(0.25, 0.5, 0.0));
+        assert_eq!(at, Vec3::new(1.0, 2.25, 0.0));
+        assert_eq!(warnings.len(), 1, "{warnings:?}");
+        assert!(
+            warnings[0].ends_with(
+                "m.mtl:10: `map_Kd`: `-clamp` takes `on` or `off`, not `sometimes`; material `d` is untextured"
+            ),
+            "{warnings:?}"
+        );
+
+        // The same library on a mesh without vt: a warning per used material, no texture.
+        let obj = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl c\nf 1 2 3\n";
+        let dir2 = scratch("maps-novt", &[("m.mtl", mtl), ("t.obj", obj)]);
+        png.write_png(dir2.join("tex.png")).unwrap();
+        png.write_png(dir2.join("height.png")).unwrap();
+        let mut warnings = Vec::new();
+        let model = load(&dir2.join("t.obj"), &mut warnings).unwrap();
+        assert!(model.textures.is_empty() && model.materials.iter().all(|m| m.textures.is_empty()));
+        assert_eq!(warnings.len(), 1, "{warnings:?}"); // c's map_Kd; a and d are not used
+        assert!(warnings[0].contains("m.mtl:8: `map_Kd` on a mesh without texture coordinates (vt)"), "{warnings:?}");
     }
 
     #[test]

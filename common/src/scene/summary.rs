@@ -46,7 +46,7 @@ pub struct MaterialKinds {
     pub mirror: usize,
     /// kt > 0: transparent, refracting (a6).
     pub glass: usize,
-    /// With an image texture (a7).
+    /// With a texture bound to C, ks, kr or the bump (a7).
     pub textured: usize,
 }
 
@@ -54,7 +54,7 @@ impl MaterialKinds {
     fn count(&mut self, m: &Material) {
         let mirror = m.kr.max_element() > 0.0;
         let glass = m.kt.max_element() > 0.0;
-        let textured = m.texture.is_some();
+        let textured = !m.textures.is_empty();
         self.mirror += usize::from(mirror);
         self.glass += usize::from(glass);
         self.textured += usize::from(textured);

@@ -42,8 +42,14 @@
 //! (meshes the project generates). A `transform` is a list of `translate`,
 //! `rotate`, `scale` and `matrix` steps applied in the order written.
 //!
+//! Textures (a7): `[textures.NAME]` tables, bound by materials' `texture`,
+//! `ks_texture`, `kr_texture` and `bump = { texture, scale }` keys; the syntax is in
+//! [`crate::scene::texture`] and the reading in [`textures`].
+//!
 //! Every error names the file, line and column; unknown keys suggest the key
-//! that was probably meant.
+//! that was probably meant, and so do unknown material and texture names.
+
+mod textures;
 
 use std::collections::{BTreeMap, HashMap};
 use std::fmt;
@@ -56,6 +62,7 @@ use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use toml::Spanned;
 
 use super::error::{line_column, suggest};
+use super::texture::{Bump, Encoding, Mapping, Origin, Texture, TextureKind, add_texture, looks_like_path};
 use super::{Light, Material, Mesh, NormalMode, Object, RenderSettings, Scene, SceneError, Shape, generate, obj, smf};
 use crate::camera::{Camera, CameraSpec, ThinLens};
 use crate::color::Rgb;
@@ -91,8 +98,17 @@ pub fn parse(text: &str, path: Option<&Path>, warnings: &mut Vec<String>) -> Res
         }
     })?;
     let dir = path.and_then(Path::parent).map_or_else(|| PathBuf::from("."), Path::to_path_buf);
-    Builder { at: &at, dir, warnings, materials: Vec::new(), material_index: HashMap::new(), meshes: HashMap::new() }
-        .build(raw)
+    Builder {
+        at: &at,
+        dir,
+        warnings,
+        materials: Vec::new(),
+        material_index: HashMap::new(),
+        textures: Vec::new(),
+        texture_index: HashMap::new(),
+        meshes: HashMap::new(),
+    }
+    .build(raw)
 }
 
 /// Adds "did you mean …?" to serde's "unknown field `x`, expected one of `a`, `b`".
@@ -120,6 +136,8 @@ struct RawScene {
     camera: Spanned<RawCamera>,
     image: Option<RawImage>,
     render: Option<RawRender>,
+    #[serde(default)]
+    textures: BTreeMap<String, Spanned<textures::RawTexture>>,
     #[serde(default)]
     materials: BTreeMap<String, RawMaterial>,
     #[serde(default)]
@@ -169,7 +187,10 @@ struct RawMaterial {
     ior: Option<Real>,
     absorption: Option<RgbSpec>,
     fresnel: Option<bool>,
-    texture: Option<String>,
+    texture: Option<Spanned<String>>,
+    ks_texture: Option<Spanned<String>>,
+    kr_texture: Option<Spanned<String>>,
+    bump: Option<textures::RawBump>,
 }
 
 #[derive(Deserialize)]
@@ -434,6 +455,10 @@ struct Builder<'a, F> {
     warnings: &'a mut Vec<String>,
     materials: Vec<Material>,
     material_index: HashMap<String, u32>,
+    /// The texture table: named textures first, then images bound by path or MTL.
+    textures: Vec<Texture>,
+    /// Named textures' indices.
+    texture_index: HashMap<String, u32>,
     /// Meshes already loaded, by (resolved path, normal mode, own materials):
     /// a mesh used twice is stored once.
     meshes: HashMap<(PathBuf, u8, bool), Arc<Mesh>>,
@@ -459,14 +484,29 @@ impl<F: Fn(Range<usize>, String) -> SceneError> Builder<'_, F> {
         let camera = self.camera(&raw.camera, settings)?;
         settings.lens = self.lens(raw.camera.get_ref())?;
 
+        for (name, t) in &raw.textures {
+            let texture = textures::texture(name, t, &self.dir, at)?;
+            self.texture_index.insert(name.clone(), self.textures.len() as u32);
+            self.textures.push(texture);
+        }
         for (name, m) in &raw.materials {
-            self.add_material(material(name, m));
+            let mut material = material(name, m);
+            material.textures.color = m.texture.as_ref().map(|t| self.bind(t, Encoding::Srgb)).transpose()?;
+            material.textures.ks = m.ks_texture.as_ref().map(|t| self.bind(t, Encoding::Srgb)).transpose()?;
+            material.textures.kr = m.kr_texture.as_ref().map(|t| self.bind(t, Encoding::Srgb)).transpose()?;
+            if let Some(b) = &m.bump {
+                let texture = self.bind(&b.texture, Encoding::Linear)?;
+                material.textures.bump = Some(Bump { texture, scale: b.scale.map_or(1.0, |s| s.0) });
+            }
+            self.add_material(material);
         }
         let lights =
             raw.lights.iter().map(|l| light(l.get_ref()).map_err(|m| at(l.span(), m))).collect::<Result<_, _>>()?;
         let mut objects = Vec::with_capacity(raw.objects.len());
         for o in &raw.objects {
-            objects.push(self.object(o)?);
+            let object = self.object(o)?;
+            self.check_uv_mapping(&object, o.span());
+            objects.push(object);
         }
         Ok(Scene {
             source: None,
@@ -477,6 +517,7 @@ impl<F: Fn(Range<usize>, String) -> SceneError> Builder<'_, F> {
             materials: self.materials,
             lights,
             objects,
+            textures: self.textures,
         })
     }
 
@@ -534,6 +575,70 @@ impl<F: Fn(Range<usize>, String) -> SceneError> Builder<'_, F> {
         let lens = ThinLens { aperture: a, focus_distance };
         lens.check().map_err(|m| (self.at)(aperture.span(), format!("camera: {m}")))?;
         Ok(lens)
+    }
+
+    /// The texture a material's `reference` binds: a named texture, or else, if it
+    /// looks like a file path, that image (decoded by `encoding`), added once.
+    fn bind(&mut self, reference: &Spanned<String>, encoding: Encoding) -> Result<u32, SceneError> {
+        let at = self.at;
+        let name = reference.get_ref();
+        if let Some(&i) = self.texture_index.get(name) {
+            return Ok(i);
+        }
+        if !looks_like_path(name) {
+            let hint = suggest(name, self.texture_index.keys().map(String::as_str))
+                .map_or_else(String::new, |s| format!("; did you mean `{s}`?"));
+            return Err(at(
+                reference.span(),
+                format!("unknown texture `{name}`{hint} (a texture is a [textures.NAME] table, or an image file path)"),
+            ));
+        }
+        let path = resolve(name, &self.dir).map_err(|m| at(reference.span(), m))?;
+        if !path.is_file() {
+            return Err(at(reference.span(), format!("texture image `{}` not found", path.display())));
+        }
+        let origin = at(reference.span(), String::new());
+        let texture = Texture {
+            name: name.clone(),
+            kind: TextureKind::Image { path, encoding },
+            mapping: None,
+            wrap: None,
+            filter: None,
+            transform: None,
+            origin: Origin { file: origin.file, line: origin.line, column: origin.column },
+        };
+        Ok(add_texture(&mut self.textures, texture))
+    }
+
+    /// Warns when the mesh of `object` has no texture coordinates but one of its
+    /// materials maps a 2D texture by uv (it would be placed by barycentrics).
+    fn check_uv_mapping(&mut self, object: &Object, span: Range<usize>) {
+        let Shape::Mesh(mesh) = &object.shape else { return };
+        if !mesh.uvs.is_empty() {
+            return;
+        }
+        let mut used: Vec<u32> = mesh.triangle_materials.clone();
+        if used.is_empty() {
+            used.push(object.material);
+        }
+        used.sort_unstable();
+        used.dedup();
+        for m in used {
+            let material = &self.materials[m as usize];
+            for (what, t) in material.textures.iter() {
+                let texture = &self.textures[t as usize];
+                if !texture.kind.is_solid() && texture.mapping_on(false) == Mapping::Uv {
+                    let e = (self.at)(
+                        span.clone(),
+                        format!(
+                            "mesh `{}` has no texture coordinates (vt), but material `{}` maps texture `{}` ({what}) by uv; give the texture a `mapping`",
+                            mesh.source, material.name, texture.name
+                        ),
+                    );
+                    self.warnings.push(e.to_string());
+                }
+            }
+        }
     }
 
     fn add_material(&mut self, m: Material) -> u32 {
@@ -629,18 +734,7 @@ impl<F: Fn(Range<usize>, String) -> SceneError> Builder<'_, F> {
             Some(m) => m,
             None => self.default_material(),
         };
-        let transform = match &o.transform {
-            None => None,
-            Some(steps) => {
-                let mut m = DMat4::IDENTITY;
-                for step in steps.get_ref() {
-                    m = step.matrix().map_err(|e| at(steps.span(), format!("transform: {e}")))? * m;
-                }
-                (m != DMat4::IDENTITY)
-                    .then(|| Transform::new(m).map_err(|e| at(steps.span(), format!("transform: {e}"))))
-                    .transpose()?
-            }
-        };
+        let transform = o.transform.as_ref().map(|steps| transform(steps, at)).transpose()?.flatten();
         Ok(Object { name: o.name.clone(), shape, material, transform: transform.map(Box::new) })
     }
 
@@ -667,8 +761,12 @@ impl<F: Fn(Range<usize>, String) -> SceneError> Builder<'_, F> {
                 if file_materials {
                     let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
                     let base = self.materials.len() as u32;
+                    // The MTL's textures join the scene's table (each image once).
+                    let index: Vec<u32> =
+                        model.textures.into_iter().map(|t| add_texture(&mut self.textures, t)).collect();
                     for mut m in model.materials {
                         m.name = format!("{stem}:{}", m.name);
+                        m.textures = m.textures.map(|t| index[t as usize]);
                         self.add_material(m);
                     }
                     model.mesh.triangle_materials.iter_mut().for_each(|i| *i += base);
@@ -692,6 +790,20 @@ impl<F: Fn(Range<usize>, String) -> SceneError> Builder<'_, F> {
         self.meshes.insert(key, mesh.clone());
         Ok(mesh)
     }
+}
+
+/// The transform of a list of steps, applied in the order written; `None` for the identity.
+fn transform<F: Fn(Range<usize>, String) -> SceneError>(
+    steps: &Spanned<Vec<TransformStep>>,
+    at: &F,
+) -> Result<Option<Transform>, SceneError> {
+    let mut m = DMat4::IDENTITY;
+    for step in steps.get_ref() {
+        m = step.matrix().map_err(|e| at(steps.span(), format!("transform: {e}")))? * m;
+    }
+    (m != DMat4::IDENTITY)
+        .then(|| Transform::new(m).map_err(|e| at(steps.span(), format!("transform: {e}"))))
+        .transpose()
 }
 
 /// A focus distance, checked: positive.
@@ -744,7 +856,7 @@ fn material(name: &str, m: &RawMaterial) -> Material {
         ior: real(m.ior, d.ior),
         absorption: rgb(m.absorption, d.absorption),
         fresnel: m.fresnel.unwrap_or(d.fresnel),
-        texture: m.texture.as_ref().map(PathBuf::from),
+        textures: super::TextureBindings::default(),
     }
 }
 
