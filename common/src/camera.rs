@@ -252,6 +252,22 @@ impl Camera {
         self.spec.eye + self.p00_from_eye
     }
 
+    /// The vector from the eye to image-plane point (j, k) in pixel units, not
+    /// normalised: `P00 − O + j·sj/(hres−1)·Xv − k·sk/(vres−1)·Yv`.
+    #[inline]
+    #[must_use]
+    pub fn plane_offset(&self, j: f32, k: f32) -> Vec3 {
+        self.p00_from_eye + j * self.step_j - k * self.step_k
+    }
+
+    /// How [`Camera::plane_offset`] changes from one column to the next and from one
+    /// row to the next (downwards): `(sj/(hres−1)·Xv, −sk/(vres−1)·Yv)`. These are
+    /// the screen derivatives ray differentials start from (a7).
+    #[must_use]
+    pub fn pixel_steps(&self) -> (Vec3, Vec3) {
+        (self.step_j, -self.step_k)
+    }
+
     /// The ray through image-plane point (j, k) in pixel units: integers are pixel
     /// centres, j grows to the right and k downwards. The direction is unit length:
     /// `normalize(P00 − O + j·sj/(hres−1)·Xv − k·sk/(vres−1)·Yv)`.

@@ -235,7 +235,7 @@ impl Default for Octaves {
 pub const MAX_OCTAVES: u32 = 24;
 
 /// How an image's samples become linear values.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Encoding {
     /// The exact sRGB curve (IEC 61966-2-1) for PNG; EXR is linear whatever this says.
     #[default]
@@ -245,7 +245,7 @@ pub enum Encoding {
 }
 
 /// How a surface point becomes (u, v).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Mapping {
     /// The surface's own (u, v): a mesh's interpolated `vt`.
     Uv,
@@ -259,7 +259,7 @@ pub enum Mapping {
 }
 
 /// What a lookup outside [0, 1) does, per axis.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Wrap {
     /// Periodic: f(u + 1) = f(u) (Euclidean modulo).
     #[default]
@@ -272,7 +272,7 @@ pub enum Wrap {
 
 /// How a texture is filtered over a sample's footprint; also the values of the
 /// `--texture-filter` option.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, clap::ValueEnum)]
 pub enum TextureFilter {
     /// The nearest texel of level 0; every noise octave.
     Nearest,
