@@ -465,6 +465,22 @@ mod tests {
     }
 
     #[test]
+    fn the_pole_row_blends_within_row_zero_only() {
+        // Rows of 1 (top) and 0 (everything else): with clamp in v, a lookup at v = 1
+        // sees row 0 alone, in every mode; with repeat it would not.
+        let pixels = (0..8 * 4).map(|k| Rgb::splat(if k < 8 { 1.0 } else { 0.0 })).collect();
+        let mip = MipMap::new(Image::from_pixels(8, 4, pixels));
+        let sphere = [Wrap::Repeat, Wrap::Clamp];
+        for k in 0..64 {
+            let uv = Vec2::new(k as f32 / 64.0, 1.0);
+            assert_eq!(mip.bilinear(0, uv, sphere), Rgb::ONE, "{uv}");
+            let du = Vec2::new(0.5 / 8.0, 0.0);
+            assert_eq!(mip.lookup(TextureFilter::Anisotropic, uv, du * 4.0, du * 0.1, sphere), Rgb::ONE);
+        }
+        assert_eq!(mip.bilinear(0, Vec2::new(0.3, 1.0), REPEAT), Rgb::splat(0.5), "repeat blends the other pole in");
+    }
+
+    #[test]
     fn the_earth_map_at_its_centre_and_poles() {
         let Some(shared) = find_shared_scenes(std::path::Path::new(env!("CARGO_MANIFEST_DIR"))) else {
             eprintln!("skipping the_earth_map_at_its_centre_and_poles: shared/scenes not found (set RT_SHARED_SCENES)");

@@ -6,7 +6,7 @@
 //! K. Perlin, "Improving Noise", SIGGRAPH 2002, as his reference Java: with
 //! X = ⌊x⌋ & 255 (a floor, not a truncation: negative inputs differ) and the
 //! fractional parts x − ⌊x⌋ (likewise y, z), each of the 8 lattice corners gets a
-//! gradient from the hash h = P[P[P[X] + Y] + Z] (P his permutation table, stored
+//! gradient from the hash h = `P[P[P[X] + Y] + Z]` (P his permutation table, stored
 //! twice), and the dot products of the gradients with the offsets to the corners
 //! are blended by nested lerps with the fade weights
 //!

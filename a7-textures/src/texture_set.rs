@@ -29,7 +29,7 @@ use std::sync::Arc;
 
 use common::color::Rgb;
 use common::math::{Mat4, Vec2, Vec3};
-use common::scene::texture::{Encoding, Mapping, TextureFilter, TextureKind, Wrap};
+use common::scene::texture::{Encoding, Mapping, Texture, TextureFilter, TextureKind};
 use common::scene::{Scene, SceneError};
 
 use crate::load;
@@ -77,8 +77,8 @@ enum Source {
 #[derive(Clone, Debug)]
 struct Entry {
     source: Source,
-    mapping: Option<Mapping>,
-    wrap: Option<[Wrap; 2]>,
+    /// The description (its mapping and wrap defaults depend on the shape).
+    texture: Texture,
     filter: TextureFilter,
     /// T⁻¹: object (or uv) space → pattern space; `None` is the identity.
     pattern_from_object: Option<Mat4>,
@@ -122,8 +122,7 @@ impl TextureSet {
             };
             entries.push(Entry {
                 source,
-                mapping: t.mapping,
-                wrap: t.wrap,
+                texture: t.clone(),
                 filter: filter.or(t.filter).unwrap_or_default(),
                 pattern_from_object: t.transform.as_ref().map(|t| t.object_from_world),
             });
@@ -207,12 +206,7 @@ impl TextureSet {
                 TextureKind::Image { .. } => unreachable!("images are loaded"),
             },
             Source::Image(mip) => {
-                let mapping =
-                    e.mapping.unwrap_or(if q.sphere_center.is_some() { Mapping::Spherical } else { Mapping::Uv });
-                let wrap = e.wrap.unwrap_or(match mapping {
-                    Mapping::Spherical => [Wrap::Repeat, Wrap::Clamp],
-                    _ => [Wrap::Repeat; 2],
-                });
+                let wrap = e.texture.wrap_under(e.texture.mapping_on(q.sphere_center.is_some()));
                 let f = self.uv(e, q);
                 mip.lookup(e.filter, f.uv, f.duvdx, f.duvdy, wrap)
             }
@@ -222,7 +216,7 @@ impl TextureSet {
     /// The (u, v) footprint of a 2D texture at `q` under its mapping (module docs);
     /// without derivatives when its filter does not use them.
     fn uv(&self, e: &Entry, q: &TextureQuery) -> UvFootprint {
-        let mapping = e.mapping.unwrap_or(if q.sphere_center.is_some() { Mapping::Spherical } else { Mapping::Uv });
+        let mapping = e.texture.mapping_on(q.sphere_center.is_some());
         let m = e.pattern_from_object;
         let point = |p: Vec3| m.map_or(p, |m| m.transform_point3(p));
         let vector = |v: Vec3| m.map_or(v, |m| m.transform_vector3(v));
@@ -254,7 +248,7 @@ mod tests {
     use common::camera::CameraSpec;
     use common::image::Image;
     use common::math::DMat4;
-    use common::scene::texture::{Octaves, Origin, Texture};
+    use common::scene::texture::{Octaves, Origin, Wrap};
     use common::scene::{RenderSettings, find_shared_scenes};
     use common::transform::Transform;
 
@@ -429,6 +423,33 @@ mod tests {
         assert_eq!(set.eval(0, &TextureQuery::at(Vec3::ZERO, Vec2::new(0.8, 0.2))), Rgb::new(3.0, 1.0, 0.0));
         // Planar: (u, v) = (p_x, p_y), repeating.
         assert_eq!(set.eval(1, &TextureQuery::at(Vec3::new(2.3, -0.2, 9.0), Vec2::ZERO)), Rgb::new(1.0, 0.0, 0.0));
+    }
+
+    #[test]
+    fn spots_texture_is_looked_up_at_every_vt_under_repeat_and_clamp() {
+        let Some(shared) = find_shared_scenes(std::path::Path::new(env!("CARGO_MANIFEST_DIR"))) else {
+            eprintln!(
+                "skipping spots_texture_is_looked_up_at_every_vt: shared/scenes not found (set RT_SHARED_SCENES)"
+            );
+            return;
+        };
+        let spot = common::scene::load(&shared.join("obj/spot/spot_textured.obj"), &mut Vec::new()).unwrap();
+        let common::scene::Shape::Mesh(mesh) = &spot.objects[0].shape else { unreachable!() };
+        assert_eq!(spot.textures.len(), 1);
+        let outside = mesh.uvs.iter().filter(|uv| uv.cmplt(Vec2::ZERO).any() || uv.cmpgt(Vec2::ONE).any()).count();
+        assert!(outside > 0, "spot has vt outside [0, 1]");
+        let mut textures = spot.textures.clone();
+        textures.push(Texture { wrap: Some([Wrap::Clamp; 2]), ..spot.textures[0].clone() });
+        let set = TextureSet::new(&scene(textures), None).unwrap();
+        assert_eq!(set.images_loaded(), 1, "one file for both wraps");
+        let d = Vec2::splat(1e-3);
+        for &uv in &mesh.uvs {
+            let q = TextureQuery { duvdx: d, duvdy: -d, ..TextureQuery::at(Vec3::ZERO, uv) };
+            for t in 0..2 {
+                let c = set.eval(t, &q);
+                assert!(c.is_finite() && c.min_element() >= 0.0 && c.max_element() <= 1.0, "{uv}: {c}");
+            }
+        }
     }
 
     #[test]

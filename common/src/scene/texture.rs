@@ -27,18 +27,18 @@
 //! bump = { texture = "stone", scale = 0.1 }
 //! ```
 //!
-//! Procedural kinds and their parameters (defaults in brackets; `colors` are two
+//! Procedural kinds and their parameters (defaults in parentheses; `colors` are two
 //! linear RGB triples c0 then c1, [[0, 0, 0], [1, 1, 1]] when not given):
 //!
 //! | kind | parameters | value (lerp(a, b, t) = a + t·(b − a)) |
 //! |---|---|---|
 //! | `noise` | `colors` | lerp(c0, c1, noise(p)) |
-//! | `fbm` | `octaves` [8], `gain` [0.5], `lacunarity` [2], `colors` | lerp(c0, c1, Σ_{i<octaves} gain^i·noise(lacunarity^i·p)) |
+//! | `fbm` | `octaves` (8), `gain` (0.5), `lacunarity` (2), `colors` | lerp(c0, c1, Σ_{i<octaves} gain^i·noise(lacunarity^i·p)) |
 //! | `turbulence` | as `fbm` | the same sum over \|noise\| |
-//! | `marble` | `frequency` [1], `variation` [1], `octaves` [8], `gain`, `lacunarity`, `colors` | lerp(c0, c1, ½ + ½·sin(frequency·p_x + variation·turbulence(p))) |
-//! | `wood` | `rings` [1], `variation` [1], `colors` | lerp(c0, c1, frac(rings·√(p_x² + p_z²) + variation·noise(p))) |
-//! | `checker3d` | `size` [1], `colors` | c0 where ⌊p_x/s⌋+⌊p_y/s⌋+⌊p_z/s⌋ is even, else c1 |
-//! | `checker` | `u` [8], `v` [8], `colors` | in uv: c0 where ⌊u·U⌋+⌊v·V⌋ is even, else c1 |
+//! | `marble` | `frequency` (1), `variation` (1), `octaves` (8), `gain`, `lacunarity`, `colors` | lerp(c0, c1, ½ + ½·sin(frequency·p_x + variation·turbulence(p))) |
+//! | `wood` | `rings` (1), `variation` (1), `colors` | lerp(c0, c1, frac(rings·√(p_x² + p_z²) + variation·noise(p))) |
+//! | `checker3d` | `size` (1), `colors` | c0 where ⌊p_x/s⌋+⌊p_y/s⌋+⌊p_z/s⌋ is even, else c1 |
+//! | `checker` | `u` (8), `v` (8), `colors` | in uv: c0 where ⌊u·U⌋+⌊v·V⌋ is even, else c1 |
 //!
 //! p is the object-space point through the texture's transform, T⁻¹·p.
 

@@ -44,7 +44,7 @@
 //!
 //! Textures (a7): `[textures.NAME]` tables, bound by materials' `texture`,
 //! `ks_texture`, `kr_texture` and `bump = { texture, scale }` keys; the syntax is in
-//! [`crate::scene::texture`] and the reading in [`textures`].
+//! [`crate::scene::texture`] and the reading in `toml_format/textures.rs`.
 //!
 //! Every error names the file, line and column; unknown keys suggest the key
 //! that was probably meant, and so do unknown material and texture names.

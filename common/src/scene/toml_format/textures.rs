@@ -424,12 +424,8 @@ mod tests {
             "defaults",
             &format!(
                 "{CAMERA}\n[textures.a]\nfbm = {{}}\n[textures.b]\nturbulence = {{ gain = 0.25, lacunarity = 3 }}\n\
-                 [textures.c]\nchecker = {{}}\n[textures.d]\ncheckerboard_is_not_a_kind = 1\n"
-            )
-            .replace("[textures.d]\ncheckerboard_is_not_a_kind = 1\n", "[textures.d]\ncheckers3d_typo = 0\n")
-            .replace(
-                "checkers3d_typo = 0",
-                "checker3d = { size = 0.5 }\n[textures.e]\nwood = {}\n[textures.f]\nnoise = {}",
+                 [textures.c]\nchecker = {{}}\n[textures.d]\nchecker3d = {{ size = 0.5 }}\n[textures.e]\nwood = {{}}\n\
+                 [textures.f]\nnoise = {{}}\n"
             ),
         );
         let kinds: Vec<&TextureKind> = scene.textures.iter().map(|t| &t.kind).collect();
