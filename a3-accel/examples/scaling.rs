@@ -285,6 +285,7 @@ fn sphereflake_scene(levels: u32, size: u32) -> Scene {
         materials: vec![material],
         lights: lights.to_vec(),
         objects,
+        textures: Vec::new(),
     }
 }
 
@@ -308,6 +309,7 @@ fn icosphere_scene(subdivisions: u32, size: u32) -> Scene {
             transform: None,
             inside_out: false,
         }],
+        textures: Vec::new(),
     }
 }
 

@@ -197,6 +197,7 @@ fn main() -> Result<(), String> {
             transform: None,
             inside_out: false,
         }],
+        textures: Vec::new(),
     };
     println!("mesh {} ({triangles} triangles)", path.display());
 
