@@ -151,12 +151,15 @@ impl Stage for A5ShadowsReflect {
 ///
 /// # Errors
 /// Bad flags, or `render`'s error.
-pub fn render_flags(
+pub fn render_flags<R>(
     scene: &Scene,
     flags: &WhittedFlags,
     opts: &RenderOptions,
-    render: fn(&Scene, &Options, &RenderOptions) -> Result<StageOutput, String>,
-) -> Result<StageOutput, String> {
+    render: R,
+) -> Result<StageOutput, String>
+where
+    R: FnOnce(&Scene, &Options, &RenderOptions) -> Result<StageOutput, String>,
+{
     let options = flags.options(scene)?;
     let scene = if flags.spd { spd::scene(scene) } else { std::borrow::Cow::Borrowed(scene) };
     flags.sampling.with_lens(&scene, |scene| render(scene, &options, opts))

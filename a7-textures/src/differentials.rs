@@ -123,6 +123,30 @@ impl RayDifferential {
         }
     }
 
+    /// The differentials of a camera `ray` that `camera` made ([`Camera::sample_ray`]),
+    /// from the ray alone: the point it aims at lies on the image plane (pinhole) or
+    /// the plane of focus (thin lens), whose distance along Zv is known, which gives
+    /// back r (or (f/d)·r − lens offset) exactly enough to differentiate. `spacing`
+    /// scales the pixel steps (a downsampled render's output pixel is `spacing` of
+    /// the finer pixels it averages).
+    #[must_use]
+    pub fn of_camera_ray(camera: &Camera, ray: &Ray, spacing: f32) -> Self {
+        let (dj, dk) = camera.pixel_steps();
+        let zv = camera.basis()[2];
+        let lens = camera.lens();
+        let scale = if lens.is_pinhole() { 1.0 } else { lens.focus_distance / camera.spec().distance };
+        let dir = ray.dir.normalize();
+        let aim = dir * (scale * camera.spec().distance / dir.dot(zv));
+        Self {
+            origin: ray.origin,
+            dir,
+            dodx: Vec3::ZERO,
+            dody: Vec3::ZERO,
+            dddx: finite_or_zero(normalized_derivative(aim, scale * spacing * dj)),
+            dddy: finite_or_zero(normalized_derivative(aim, scale * spacing * dk)),
+        }
+    }
+
     /// The ray itself.
     #[must_use]
     pub fn ray(&self) -> Ray {
@@ -255,6 +279,11 @@ mod tests {
                 assert!(close(rd.dddx, fd_x, 1e-3) && close(rd.dddy, fd_y, 1e-3), "{rd:?} {fd_x} {fd_y}");
                 assert_eq!((rd.dodx, rd.dody), (Vec3::ZERO, Vec3::ZERO), "the lens point is held");
                 assert!(at(h, 0.0).origin == rd.origin);
+                // The same, rebuilt from the ray alone (as a7's integrator does).
+                let again = RayDifferential::of_camera_ray(&cam, &rd.ray(), 1.0);
+                assert!(close(again.dddx, rd.dddx, 1e-5) && close(again.dddy, rd.dddy, 1e-5), "{again:?}");
+                let twice = RayDifferential::of_camera_ray(&cam, &rd.ray(), 2.0);
+                assert!(close(twice.dddx, 2.0 * rd.dddx, 1e-5), "spacing scales the steps");
             }
         }
     }
