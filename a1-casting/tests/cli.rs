@@ -134,52 +134,9 @@ fn bad_flags_are_usage_errors() {
     }
 }
 
-fn shared() -> Option<PathBuf> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let dir = common::scene::find_shared_scenes(root);
-    if dir.is_none() {
-        eprintln!("skipping: the shared scene folder was not found (set {})", common::scene::SHARED_SCENES_ENV);
-    }
-    dir
-}
-
-fn mesh_scene(mesh: &Path) -> String {
-    with_objects(&format!("[[objects]]\nmesh = {{ file = {:?} }}\n", mesh.display().to_string()))
-}
-
-/// Every broken third-party mesh is an error naming the mesh file and its line.
-#[test]
-fn invalid_third_party_meshes() {
-    let Some(shared) = shared() else { return };
-    let cases: &[(&str, &str)] = &[
-        ("obj/invalid_tinyobjloader/invalid-face-definition.obj", ":"),
-        ("obj/invalid_tinyobjloader/invalid-relative-vertex-index.obj", ":1:"),
-        ("obj/invalid_tinyobjloader/invalid-relative-texture-index.obj", ":"),
-        ("obj/invalid_tinyobjloader/issue-140-zero-face-idx.obj", ":"),
-        ("obj/invalid_tinyobjloader/invalid_index_tobj.obj", ":"),
-        ("obj/invalid_tinyobjloader/test-nan.obj", ":12:"),
-        ("smf/invalid/dragon.smf", ":25419:"),
-    ];
-    for (file, line) in cases {
-        let path = shared.join(file);
-        let name = Path::new(file).file_name().unwrap().to_str().unwrap();
-        expect_error(&name.replace('.', "-"), &mesh_scene(&path), &[name, line]);
-    }
-}
-
-/// A `usemtl` whose library is missing: a warning, the default material, an image.
-#[test]
-fn missing_material_library_is_a_warning() {
-    let Some(shared) = shared() else { return };
-    let dir = scratch("mtl");
-    let scene = dir.join("scene.toml");
-    std::fs::write(&scene, mesh_scene(&shared.join("obj/invalid_tinyobjloader/missing_material_file.obj"))).unwrap();
-    let out = dir.join("out.png");
-    let o = run(&[scene.to_str().unwrap(), "-o", out.to_str().unwrap()]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    assert!(stderr(&o).contains("warning") && stderr(&o).contains("missing_material_file.obj"), "{}", stderr(&o));
-    assert!(out.is_file());
-}
+// The broken third-party meshes (tinyobjloader's invalid files, the course's
+// invalid dragon.smf) are tested in tests/tests/third_party_files.rs, with the other
+// tests that need ../shared/scenes: each names its file and line exactly.
 
 /// Zero-area faces are dropped and counted, not fatal.
 #[test]
@@ -237,23 +194,46 @@ fn outputs_aovs_and_stats_json() {
     assert!(err.contains("32×24") && err.contains("768 primary rays") && err.contains("Mrays/s"), "{err}");
 }
 
+/// `compare` prints the numbers and `--grade` the verdict, with the exit code a
+/// grading script reads: 0 for PASS, 1 for FAIL.
 #[test]
 fn compare_reports_and_grades() {
     let dir = scratch("compare");
-    let (a, b) = (dir.join("a.png"), dir.join("b.png"));
-    assert!(run(&["-o", a.to_str().unwrap(), "--size", "40x30", "--quiet"]).status.success());
-    assert!(run(&["-o", b.to_str().unwrap(), "--size", "40x30", "--quiet"]).status.success());
-    let heat = dir.join("heat.png");
-    let o = run(&["compare", a.to_str().unwrap(), b.to_str().unwrap(), "--heatmap", heat.to_str().unwrap(), "--grade"]);
+    let path = |name: &str| dir.join(name).to_str().unwrap().to_string();
+    assert!(run(&["-o", &path("a.png"), "--size", "40x30", "--quiet"]).status.success());
+    assert!(run(&["-o", &path("b.png"), "--size", "40x30", "--quiet", "--threads", "1"]).status.success());
+    let o = run(&["compare", &path("a.png"), &path("b.png"), "--heatmap", &path("heat.png"), "--grade"]);
     let text = String::from_utf8_lossy(&o.stdout);
-    assert!(o.status.success() && text.contains("FLIP 0.0000") && text.contains("PASS"), "{text}");
-    assert!(heat.is_file());
-    let c = dir.join("c.png");
-    assert!(run(&["-o", c.to_str().unwrap(), "--size", "40x30", "--quiet", "--threads", "1"]).status.success());
-    let small = dir.join("small.png");
-    assert!(run(&["-o", small.to_str().unwrap(), "--size", "20x30", "--quiet"]).status.success());
-    let o = run(&["compare", a.to_str().unwrap(), small.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{text}{}", stderr(&o));
+    assert!(text.contains("FLIP 0.0000") && text.contains("max diff 0 levels"), "any thread count, same image: {text}");
+    assert!(text.contains("PASS") && !text.contains("FAIL"), "{text}");
+    assert!(dir.join("heat.png").is_file());
+
+    // A 12×12 block gone magenta: 144 of 1200 pixels (12 %) off by more than one
+    // level, far over the 0.5 % the grading tolerance allows.
+    let a = common::image::read_image(path("a.png")).unwrap();
+    let mut broken = a.clone();
+    for y in 9..21 {
+        for x in 14..26 {
+            broken.set(x, y, common::math::Vec3::new(1.0, 0.0, 1.0));
+        }
+    }
+    broken.write_png(path("broken.png")).unwrap();
+    let o = run(&["compare", &path("a.png"), &path("broken.png"), "--grade"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(1), "FAIL exits with 1: {text}{}", stderr(&o));
+    assert!(text.contains("FAIL") && !text.contains("PASS"), "{text}");
+    assert!(text.contains("of 1200 pixels differ by more than 1 level"), "{text}");
+    // Without --grade the same pair is only reported: exit 0, no verdict.
+    let o = run(&["compare", &path("a.png"), &path("broken.png")]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{text}");
+    assert!(!text.contains("FAIL") && !text.contains("PASS"), "{text}");
+
+    assert!(run(&["-o", &path("small.png"), "--size", "20x30", "--quiet"]).status.success());
+    let o = run(&["compare", &path("a.png"), &path("small.png")]);
     assert_eq!(o.status.code(), Some(1), "size mismatch is an error");
+    assert!(stderr(&o).contains("image sizes differ"), "{}", stderr(&o));
 }
 
 /// `info` counts what a scene holds; a render says once what this stage ignores.

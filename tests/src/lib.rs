@@ -30,18 +30,72 @@ pub fn project_scene(name: &str) -> PathBuf {
     workspace_root().join("scenes").join(name)
 }
 
-/// The third-party scene folder (`../shared/scenes` or `$RT_SHARED_SCENES`), or
-/// `None` after printing why the calling test skips.
+/// How to get the third-party scenes: the end of every message about them.
+pub const HOW_TO_GET_SHARED_SCENES: &str = "The third-party scenes (Haines' SPD scenes, OBJ/MTL models, the course's SMF \
+     meshes; 23 MB) are not part of the repository: put the team's `shared/scenes` folder beside the checkout (so that \
+     `../shared/scenes` exists), or set RT_SHARED_SCENES to where it is. Its SOURCES.md names every file's origin and \
+     checksum. See docs/testing.md for the tests that need it.";
+
+/// The sub-folders a third-party scene folder must have (a folder without them is
+/// the wrong one).
+const SHARED_SCENES_PARTS: [&str; 3] = ["spd", "obj", "smf"];
+
+/// The third-party scene folder, for a test that needs it: `$RT_SHARED_SCENES`, or
+/// else the `shared/scenes` folder beside the workspace (or one of its ancestors).
+///
+/// Such a test is declared with
+/// `#[cfg_attr(shared_scenes_missing, ignore = "needs the third-party scenes (docs/testing.md)")]`:
+/// where the folder is missing (and `CI` is not `true`) it is compiled as ignored and
+/// the runner lists it so; see `tests/build.rs`.
+///
+/// # Panics
+/// Whenever the folder cannot be used: a test that runs without its data fails and
+/// says why, it never passes without having run. That is the case under `CI=true`
+/// when the folder is missing, when `RT_SHARED_SCENES` names something that is not a
+/// scene folder, and for an ignored test run with `--include-ignored`.
 #[must_use]
-pub fn shared_scenes(test: &str) -> Option<PathBuf> {
-    let dir = scene::find_shared_scenes(&workspace_root());
-    if dir.is_none() {
-        eprintln!(
-            "skipping {test}: the shared scene folder was not found beside the workspace (set {})",
-            scene::SHARED_SCENES_ENV
-        );
+pub fn shared_scenes() -> PathBuf {
+    locate_shared_scenes(std::env::var_os(scene::SHARED_SCENES_ENV), &workspace_root())
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Where the third-party scenes are, given the value of `RT_SHARED_SCENES` (if set)
+/// and the workspace root; the lookup [`shared_scenes`] makes, as a function that
+/// can be tested.
+///
+/// # Errors
+/// A message saying what was looked for, what was wrong and how to get the folder:
+/// when `env` is set and is not a folder with `spd/`, `obj/` and `smf/` in it (a
+/// wrong `RT_SHARED_SCENES` is an error, never a reason to skip), or when `env` is
+/// not set and no `shared/scenes` folder is beside `root` or one of its ancestors.
+pub fn locate_shared_scenes(env: Option<std::ffi::OsString>, root: &Path) -> Result<PathBuf, String> {
+    let var = scene::SHARED_SCENES_ENV;
+    let dir = match env {
+        Some(value) => {
+            let dir = PathBuf::from(value);
+            if !dir.is_dir() {
+                return Err(format!("{var}={} is not a folder. {HOW_TO_GET_SHARED_SCENES}", dir.display()));
+            }
+            dir
+        }
+        None => scene::find_shared_scenes(root).ok_or_else(|| {
+            format!(
+                "the third-party scenes are missing: no shared/scenes folder beside {} or any folder above it, and \
+                 {var} is not set. {HOW_TO_GET_SHARED_SCENES}",
+                root.display()
+            )
+        })?,
+    };
+    let missing: Vec<&str> = SHARED_SCENES_PARTS.into_iter().filter(|p| !dir.join(p).is_dir()).collect();
+    if missing.is_empty() {
+        Ok(dir)
+    } else {
+        Err(format!(
+            "{} is not the third-party scene folder: it has no {} sub-folder. {HOW_TO_GET_SHARED_SCENES}",
+            dir.display(),
+            missing.join(", ")
+        ))
     }
-    dir
 }
 
 /// Loads a scene file and sets its resolution.

@@ -129,20 +129,20 @@ fn bvh_matches_brute_force_on_the_default_scene() {
     assert_bvh_matches_brute_force("default", &scene, 120_000, &LEAF_SIZES);
 }
 
+#[cfg_attr(shared_scenes_missing, ignore = "needs the third-party scenes (docs/testing.md)")]
 #[test]
 fn bvh_matches_brute_force_on_the_course_scenes() {
-    if shared_scenes("bvh_matches_brute_force_on_the_course_scenes").is_none() {
-        return;
-    }
+    let _ = shared_scenes();
     for (file, count) in [("a1-course.toml", 100_000), ("a2-course.toml", 20_000)] {
         let scene = load_at(&project_scene(file), 64, 64);
         assert_bvh_matches_brute_force(file, &scene, count, &LEAF_SIZES);
     }
 }
 
+#[cfg_attr(shared_scenes_missing, ignore = "needs the third-party scenes (docs/testing.md)")]
 #[test]
 fn bvh_matches_brute_force_on_spd_scenes() {
-    let Some(shared) = shared_scenes("bvh_matches_brute_force_on_spd_scenes") else { return };
+    let shared = shared_scenes();
     // Spheres, cones and cylinders, concave polygons, pp-normal patches, fractals.
     for (file, count) in [
         ("balls_s2.nff", 100_000),
@@ -261,7 +261,12 @@ fn images_are_identical_with_and_without_the_bvh() {
     let mut small = scene.clone();
     (small.settings.width, small.settings.height) = (96, 72);
     assert_images_identical("default", &small);
-    let Some(shared) = shared_scenes("images_are_identical_with_and_without_the_bvh") else { return };
+}
+
+#[cfg_attr(shared_scenes_missing, ignore = "needs the third-party scenes (docs/testing.md)")]
+#[test]
+fn images_are_identical_with_and_without_the_bvh_on_course_and_spd_scenes() {
+    let shared = shared_scenes();
     for file in ["a1-course.toml", "a2-course.toml"] {
         assert_images_identical(file, &load_at(&project_scene(file), 80, 80));
     }
@@ -463,9 +468,10 @@ fn instances_cost_a_small_record_each() {
 
 /// The scene: 1000 instances of the 69,451-triangle Stanford bunny, in
 /// memory proportional to one bunny plus the instances.
+#[cfg_attr(shared_scenes_missing, ignore = "needs the third-party scenes (docs/testing.md)")]
 #[test]
 fn a_thousand_bunnies() {
-    let Some(shared) = shared_scenes("a_thousand_bunnies") else { return };
+    let shared = shared_scenes();
     let model = scene::obj::load(&shared.join("obj/bunny/stanford-bunny.obj"), &mut Vec::new()).unwrap();
     let mesh = Arc::new(model.mesh);
     let mut scene = instanced_scene(&mesh, 1000);

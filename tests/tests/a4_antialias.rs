@@ -162,11 +162,10 @@ fn supersampled_images_are_the_same_for_any_thread_count() {
 
 /// The course's three images of the assignment-4 scene: no anti-aliasing, 2×2
 /// uniform supersampling, and adaptive with two levels.
+#[cfg_attr(shared_scenes_missing, ignore = "needs the third-party scenes (docs/testing.md)")]
 #[test]
 fn assignment_4_reference_images() {
-    if shared_scenes("assignment_4_reference_images").is_none() {
-        return;
-    }
+    let _ = shared_scenes();
     let scene = load_at(&project_scene("a4-course.toml"), 128, 128);
     let opts = RenderOptions::default();
     let none = a4(&scene, Sampling::default(), &opts);
@@ -273,11 +272,10 @@ fn thin_lens_renders_are_the_same_for_any_thread_count() {
 /// both the RMSE and the FLIP of 16-spp jittered sampling with at most a third of
 /// its primary rays, measured against a 256-spp jittered reference. (The benchmark,
 /// `cargo run --release -p a4-antialias --example error_vs_time`, measures the rest.)
+#[cfg_attr(shared_scenes_missing, ignore = "needs the third-party scenes (docs/testing.md)")]
 #[test]
 fn adaptive_reaches_16_spp_jittered_with_a_third_of_its_rays() {
-    if shared_scenes("adaptive_reaches_16_spp_jittered_with_a_third_of_its_rays").is_none() {
-        return;
-    }
+    let _ = shared_scenes();
     let scene = load_at(&project_scene("a4-course.toml"), 128, 128);
     let opts = RenderOptions::default();
     let reference = a4(&scene, uniform(SamplerKind::Jittered, 256, FilterKind::Box), &opts).image;

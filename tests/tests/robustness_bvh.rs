@@ -594,12 +594,18 @@ fn t7b(name: &str, scene: &Scene, count: usize, seed: u64) -> (usize, usize) {
 fn t7b_bvh_equals_brute_force_on_axis_aligned_and_coplanar_geometry() {
     let (rays, lost) = t7b("grid box", &grid_box_scene(), 120_000, 71);
     assert!(lost > 0, "T7b: the negative control should lose hits");
-    let mut total = rays;
-    if shared_scenes("t7b (Cornell box, a4-course)").is_some() {
-        for (i, (file, count)) in [("cornell-box.toml", 100_000), ("a4-course.toml", 10_000)].into_iter().enumerate() {
-            let scene = load_at(&project_scene(file), 64, 64);
-            total += t7b(file, &scene, count, 72 + i as u64).0;
-        }
+    eprintln!(
+        "T7b: {rays} rays on the grid box (2.3e5 with the Cornell box and a4-course), plus ~9.2e5 in a3_accel.rs"
+    );
+}
+
+/// T7b on the Cornell box and the a4-course scene (their meshes are third-party).
+#[cfg_attr(shared_scenes_missing, ignore = "needs the third-party scenes (docs/testing.md)")]
+#[test]
+fn t7b_bvh_equals_brute_force_on_the_cornell_box_and_a4_course() {
+    let _ = shared_scenes();
+    for (i, (file, count)) in [("cornell-box.toml", 100_000), ("a4-course.toml", 10_000)].into_iter().enumerate() {
+        let scene = load_at(&project_scene(file), 64, 64);
+        t7b(file, &scene, count, 72 + i as u64);
     }
-    eprintln!("T7b: {total} rays here, plus ~9.2e5 in a3_accel.rs");
 }

@@ -397,15 +397,6 @@ fn texture_file(spec: &str) -> &str {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::find_shared_scenes;
-
-    fn shared() -> Option<PathBuf> {
-        let dir = find_shared_scenes(Path::new(env!("CARGO_MANIFEST_DIR")));
-        if dir.is_none() {
-            println!("skipping: shared/scenes not found (set RT_SHARED_SCENES)");
-        }
-        dir
-    }
 
     /// Writes `files` (name, text) into a fresh scratch folder and returns it.
     fn scratch(test: &str, files: &[(&str, &str)]) -> PathBuf {
@@ -507,85 +498,5 @@ mod tests {
         let model = load(&dir.join("t.obj"), &mut Vec::new()).unwrap();
         assert!(model.materials.is_empty() && model.mesh.triangle_materials.is_empty());
         assert_eq!(model.mesh.triangles.len(), 2);
-    }
-
-    #[test]
-    fn every_shared_obj_loads() {
-        let Some(shared) = shared() else { return };
-        let mut files = Vec::new();
-        let mut dirs = vec![shared.join("obj")];
-        while let Some(dir) = dirs.pop() {
-            for entry in std::fs::read_dir(&dir).unwrap() {
-                let p = entry.unwrap().path();
-                if p.is_dir() && !p.ends_with("invalid_tinyobjloader") {
-                    dirs.push(p);
-                } else if p.extension().is_some_and(|e| e == "obj") {
-                    files.push(p);
-                }
-            }
-        }
-        assert!(files.len() >= 25, "{files:?}");
-        for file in &files {
-            let model = load(file, &mut Vec::new()).unwrap_or_else(|e| panic!("{e}"));
-            assert!(!model.mesh.triangles.is_empty(), "{}", file.display());
-            let m = &model.mesh;
-            if !model.materials.is_empty() {
-                assert_eq!(m.triangle_materials.len(), m.triangles.len());
-                assert!(m.triangle_materials.iter().all(|&i| (i as usize) < model.materials.len()));
-            }
-            assert!(m.triangles.iter().flatten().all(|&i| (i as usize) < m.positions.len()));
-        }
-        let count = |f: &str| {
-            let m = load(&shared.join("obj").join(f), &mut Vec::new()).unwrap().mesh;
-            (m.triangles.len() + m.dropped_degenerate, !m.normals.is_empty(), !m.uvs.is_empty())
-        };
-        assert_eq!(count("spot/spot_quadrangulated.obj"), (5856, false, true));
-        assert_eq!(count("bunny/stanford-bunny.obj"), (69451, false, false));
-        assert_eq!(count("suzanne/suzanne.obj"), (968, true, false));
-        assert_eq!(count("teapot/teapot.obj"), (6320, false, false));
-        assert_eq!(count("tobj_tests/quad.obj").0, 5);
-
-        let model = load(&shared.join("obj/cornell_box_mcguire/CornellBox-Original.obj"), &mut Vec::new()).unwrap();
-        let right = model.materials.iter().find(|m| m.name == "rightWall").unwrap();
-        assert_eq!(right.color, Rgb::new(0.14, 0.45, 0.091));
-        let model = load(&shared.join("obj/cornell_box_mcguire/CornellBox-Sphere.obj"), &mut Vec::new()).unwrap();
-        let glass = model.materials.iter().find(|m| m.name == "rightSphere").unwrap();
-        assert_eq!((glass.ior, glass.fresnel, glass.kt), (2.5, true, Rgb::splat(0.9)));
-        let mut warnings = Vec::new();
-        let model =
-            load(&shared.join("obj/cornell_box_tinyobjloader/cornell_box_multimaterial.obj"), &mut warnings).unwrap();
-        assert!(warnings.is_empty(), "{warnings:?}");
-        let kd = |name: &str| model.materials.iter().find(|m| m.name == name).unwrap().color;
-        assert_eq!((kd("red"), kd("green"), kd("white")), (Rgb::new(1.0, 0.0, 0.0), Rgb::new(0.0, 1.0, 0.0), Rgb::ONE));
-        let green = model.materials.iter().position(|m| m.name == "green").unwrap() as u32;
-        assert_eq!(model.mesh.triangle_materials.iter().filter(|&&i| i == green).count(), 2 + 4); // wall + 2 block faces
-    }
-
-    #[test]
-    fn invalid_objs_are_errors_with_a_line() {
-        let Some(shared) = shared() else { return };
-        let dir = shared.join("obj/invalid_tinyobjloader");
-        let mut checked = 0;
-        for entry in std::fs::read_dir(&dir).unwrap() {
-            let file = entry.unwrap().path();
-            if file.extension().is_none_or(|e| e != "obj") || file.ends_with("missing_material_file.obj") {
-                continue;
-            }
-            let e = load(&file, &mut Vec::new()).expect_err(&file.display().to_string());
-            assert!(e.line.is_some(), "{e}");
-            checked += 1;
-        }
-        assert_eq!(checked, 6);
-        let line_of = |f: &str| load(&dir.join(f), &mut Vec::new()).unwrap_err().line;
-        assert_eq!(line_of("test-nan.obj"), Some(12)); // v nan -nan nan
-        assert_eq!(line_of("invalid-face-definition.obj"), Some(15)); // f 1
-        assert_eq!(line_of("issue-140-zero-face-idx.obj"), Some(16)); // f 0/0/0 …
-        assert_eq!(line_of("invalid_index_tobj.obj"), Some(12)); // f 4 5 7
-
-        let mut warnings = Vec::new();
-        let model = load(&dir.join("missing_material_file.obj"), &mut warnings).unwrap();
-        assert_eq!(model.materials, [Material::default()]);
-        assert_eq!(model.mesh.triangles.len(), 36);
-        assert!(!warnings.is_empty() && warnings[0].contains("missing_material_file.obj:11:"), "{warnings:?}");
     }
 }

@@ -231,38 +231,6 @@ mod tests {
     }
 
     #[test]
-    fn a_gear_face_from_gears_s1() {
-        let Some(shared) = crate::scene::find_shared_scenes(std::path::Path::new(env!("CARGO_MANIFEST_DIR"))) else {
-            println!("skipping: shared/scenes not found (set RT_SHARED_SCENES)");
-            return;
-        };
-        let text = std::fs::read_to_string(shared.join("spd/gears_s1.nff")).unwrap();
-        let lines: Vec<&str> = text.lines().collect();
-        let start = lines.iter().position(|l| l.trim() == "p 144").expect("a `p 144`");
-        let pts: Vec<Vec3> = lines[start + 1..start + 145]
-            .iter()
-            .map(|l| {
-                let v: Vec<f32> = l.split_whitespace().map(|w| w.parse().unwrap()).collect();
-                Vec3::new(v[0], v[1], v[2])
-            })
-            .collect();
-        assert!(!is_convex(&pts.iter().map(|p| [f64::from(p.x), f64::from(p.y)]).collect::<Vec<_>>()));
-        let tris = triangulate(&pts).unwrap();
-        assert_eq!(tris.len(), 142);
-        // Compare in the projection onto the plane the face lies in (z = const here).
-        let normal = if shoelace(&pts) > 0.0 { 1.0 } else { -1.0 };
-        let mut total = 0.0;
-        for t in &tris {
-            let [a, b, c] = t.map(|i| pts[i as usize].as_dvec3());
-            let area = normal * (b - a).cross(c - a).z / 2.0;
-            assert!(area >= 0.0, "triangle {t:?} has the wrong orientation");
-            total += area;
-        }
-        let expect = normal * shoelace(&pts);
-        assert!((total - expect).abs() <= 1e-4 * expect, "areas sum to {total}, face is {expect}");
-    }
-
-    #[test]
     fn degenerate_polygons_do_not_panic() {
         let line = xy(&[(0.0, 0.0), (1.0, 0.0), (2.0, 0.0), (3.0, 0.0), (1.5, 0.0)]);
         assert_eq!(triangulate(&line).unwrap().len(), 3);

@@ -163,7 +163,6 @@ fn parse_xyz<'a>(words: &mut impl Iterator<Item = &'a str>, command: &str) -> Re
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::find_shared_scenes;
 
     fn smf(text: &str) -> Result<Mesh, SceneError> {
         parse(text, Path::new("t.smf"), &mut Vec::new())
@@ -241,52 +240,5 @@ mod tests {
         let m = smf("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 2 0 0\nf 1 2 3\nf 1 2 4\nf 3 3 3\n").unwrap();
         assert_eq!(m.triangles, vec![[0, 1, 2]]);
         assert_eq!(m.dropped_degenerate, 2);
-    }
-
-    #[test]
-    fn reads_every_shared_smf_file() {
-        let Some(shared) = find_shared_scenes(Path::new(env!("CARGO_MANIFEST_DIR"))) else {
-            println!("skipping: shared/scenes not found (set RT_SHARED_SCENES)");
-            return;
-        };
-        // (file, vertices, triangles, has normals), from shared/scenes/SOURCES.md.
-        let expected = [
-            ("bound-bunny_200.smf", 102, 200, false),
-            ("bound-bunny_1k.smf", 502, 1000, false),
-            ("bound-bunny_5k.smf", 2502, 5000, false),
-            ("bound-lo-sphere.smf", 546, 1088, false),
-            ("cube.smf", 8, 12, false),
-            ("box.smf", 8, 12, false),
-            ("octahedron.smf", 6, 8, false),
-            ("icos.smf", 12, 20, false),
-            ("sprellpsd.smf", 40, 48, false),
-            ("supertoroid.smf", 64, 128, false),
-            ("teapot.smf", 3644, 6320, false),
-            ("bound-cow.smf", 2904, 5804, false),
-            ("frog.smf", 7066, 14120, true),
-            ("teddy.smf", 1598, 3192, false),
-            ("penny3.smf", 3675, 7344, false),
-        ];
-        let mut files: Vec<String> = std::fs::read_dir(shared.join("smf"))
-            .unwrap()
-            .filter_map(|e| e.ok()?.file_name().into_string().ok())
-            .filter(|f| f.ends_with(".smf"))
-            .collect();
-        files.sort();
-        let mut listed: Vec<String> = expected.iter().map(|e| e.0.to_string()).collect();
-        listed.sort();
-        assert_eq!(files, listed, "every shared .smf file has expected counts");
-        for (file, vertices, triangles, normals) in expected {
-            let mut warnings = Vec::new();
-            let m = load(&shared.join("smf").join(file), &mut warnings).unwrap_or_else(|e| panic!("{e}"));
-            assert_eq!(m.positions.len(), vertices, "{file}");
-            assert_eq!(m.triangles.len() + m.dropped_degenerate, triangles, "{file}");
-            assert_eq!(m.dropped_degenerate, 0, "{file}");
-            assert_eq!(!m.normals.is_empty(), normals, "{file}");
-            assert_eq!(warnings.len(), usize::from(normals), "{file}: {warnings:?}"); // frog's colours
-        }
-        let e = load(&shared.join("smf/invalid/dragon.smf"), &mut Vec::new()).unwrap_err();
-        assert_eq!(e.line, Some(25419), "{e}");
-        assert!(e.message.contains("index 0"), "{e}");
     }
 }
