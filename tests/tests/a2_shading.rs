@@ -36,15 +36,37 @@ fn expected_pixel(scene: &Scene, j: u32, k: u32) -> Vec3 {
     let c = m.color.as_dvec3();
     let mut sum = f64::from(m.ka) * scene.ambient.as_dvec3() * c;
     for light in &scene.lights {
-        let Light::Point { position, color, .. } = light else { unreachable!() };
+        let (position, color, cone) = match *light {
+            Light::Point { position, color, attenuation } => {
+                assert_eq!(attenuation, Vec3::X, "the closed form has no attenuation");
+                (position, color, None)
+            }
+            Light::Spot { position, direction, cone_angle, falloff, color, attenuation } => {
+                assert_eq!(attenuation, Vec3::X, "the closed form has no attenuation");
+                (position, color, Some((direction.as_dvec3(), f64::from(cone_angle), f64::from(falloff))))
+            }
+            Light::Directional { .. } => unreachable!("the closed form has point and spot lights"),
+        };
         let l = (position.as_dvec3() - p).normalize();
         let ndl = n.dot(l);
         if ndl <= 0.0 {
             continue;
         }
+        // A spot light: the point light times cos(φ)^falloff inside its cone (φ the
+        // angle off the axis at most the half-angle), nothing outside.
+        let color = match cone {
+            None => color.as_dvec3(),
+            Some((axis, half_angle, falloff)) => {
+                let cos_phi = axis.dot(-l);
+                if cos_phi < half_angle.cos() {
+                    continue;
+                }
+                color.as_dvec3() * cos_phi.powf(falloff)
+            }
+        };
         let r = 2.0 * ndl * n - l;
         let spec = f64::from(m.ks) * r.dot(v).max(0.0).powf(f64::from(m.shininess)) * m.specular_color.as_dvec3();
-        sum += color.as_dvec3() * (f64::from(m.kd) * ndl * c + spec);
+        sum += color * (f64::from(m.kd) * ndl * c + spec);
     }
     sum.as_vec3()
 }
@@ -118,6 +140,29 @@ fn attenuation_and_light_colour() {
     assert!((got - plain * e).abs().max_element() < 1e-5, "{got:?} vs {:?}", plain * e);
 }
 
+/// The cosine of the angle off the spot's axis (from (0, 0, 4) down −z) of the
+/// surface point pixel (j, k) sees, and whether a point light there lights it; `None`
+/// on a miss.
+fn spot_geometry(scene: &Scene, j: u32, k: u32) -> Option<(f64, bool)> {
+    let cam = Camera::new(scene.camera, scene.settings.width, scene.settings.height).unwrap();
+    let ray = cam.ray(j as f32, k as f32);
+    let (o, d) = (ray.origin.as_dvec3(), ray.dir.as_dvec3());
+    let b = o.dot(d);
+    let disc = b * b - (o.dot(o) - 1.0);
+    if disc < 0.0 {
+        return None;
+    }
+    let p = o + (-b - disc.sqrt()) * d;
+    let l = (DVec3::new(0.0, 0.0, 4.0) - p).normalize();
+    Some((DVec3::NEG_Z.dot(-l), p.normalize().dot(l) > 0.0))
+}
+
+/// A spot light 3 units in front of the unit sphere with an 8° half-angle lights a
+/// disc of radius ≈ 0.42 on it (the sphere fills 14.5° of the light's view): every
+/// pixel matches the closed form (E of a point light times cos(φ)^4 inside the cone),
+/// the surface outside the cone is black where the same light as a point light
+/// lights it, and inside the ratio to the point light's image is cos(φ)^4. A point
+/// light in the spot's place fails this.
 #[test]
 fn spot_light_lights_only_its_cone() {
     let mut scene = phong_scene(0.0, 1.0, 0.0);
@@ -129,10 +174,70 @@ fn spot_light_lights_only_its_cone() {
         color: Vec3::ONE,
         attenuation: Vec3::X,
     }];
-    let image = render(&scene);
-    assert!(image.get(32, 32).x > 0.5, "the cone's centre is lit");
-    assert_eq!(image.get(32, 12), Vec3::ZERO, "outside the cone is dark");
-    assert!(image.get(32, 28).x < image.get(32, 32).x, "falloff towards the edge");
+    let spot = render(&scene);
+    let mut as_point = scene.clone();
+    as_point.lights = vec![white_point_light(Vec3::new(0.0, 0.0, 4.0))];
+    let point = render(&as_point);
+    let cos_edge = 8f64.to_radians().cos();
+    let (mut inside, mut outside) = (0, 0);
+    for k in 0..64 {
+        for j in 0..64 {
+            let Some((cos_phi, lit_by_point)) = spot_geometry(&scene, j, k) else { continue };
+            let (s, p) = (spot.get(j, k), point.get(j, k));
+            if (cos_phi - cos_edge).abs() < 1e-5 {
+                continue; // on the cone's edge f32 and f64 may decide differently
+            }
+            let want = expected_pixel(&scene, j, k);
+            assert!((s - want).abs().max_element() < 1e-4, "pixel ({j}, {k}): {s:?} vs {want:?}");
+            if cos_phi < cos_edge && lit_by_point {
+                outside += 1;
+                assert_eq!(s, Vec3::ZERO, "pixel ({j}, {k}) is outside the cone");
+                assert!(p.x > 0.01, "pixel ({j}, {k}): the point light lights it");
+            } else if cos_phi >= cos_edge {
+                inside += 1;
+                let ratio = f64::from(s.x / p.x);
+                assert!((ratio - cos_phi.powi(4)).abs() < 1e-4, "pixel ({j}, {k}): falloff {ratio} vs cos⁴φ");
+            }
+        }
+    }
+    assert!(inside > 150 && outside > 300, "{inside} pixels inside the cone, {outside} outside and lit by a point");
+    assert!(spot.get(32, 32).x > 0.5, "the cone's centre is lit");
+}
+
+/// The spot light as a scene file gives it: `angle` is the half-angle in degrees,
+/// the direction is normalised, and the render is the one of the light built in
+/// code. Angles outside (0°, 90°] are errors.
+#[test]
+fn spot_light_from_toml() {
+    let text = |angle: &str| {
+        format!(
+            "background = 0\nambient = 1\n[camera]\neye = [0, 0, 5]\ndirection = [0, 0, -1]\nfov = 40\n\
+             [image]\nwidth = 64\nheight = 64\n\
+             [materials.orange]\ncolor = [0.9, 0.5, 0.2]\nka = 0\nkd = 1\nks = 0\nshininess = 20\n\
+             [[lights]]\nspot = {{ position = [0, 0, 4], direction = [0, 0, -2], angle = {angle}, falloff = 4 }}\n\
+             [[objects]]\nsphere = {{ center = [0, 0, 0], radius = 1 }}\nmaterial = \"orange\"\n"
+        )
+    };
+    let parse = |angle: &str| scene::toml_format::parse(&text(angle), None, &mut Vec::new());
+    let from_file = parse("8").unwrap_or_else(|e| panic!("{e}"));
+    let Light::Spot { direction, cone_angle, falloff, .. } = from_file.lights[0] else { panic!("a spot light") };
+    assert_eq!((direction, cone_angle, falloff), (-Vec3::Z, 8f32.to_radians(), 4.0));
+    let mut in_code = phong_scene(0.0, 1.0, 0.0);
+    in_code.lights = vec![Light::Spot {
+        position: Vec3::new(0.0, 0.0, 4.0),
+        direction: -Vec3::Z,
+        cone_angle: 8f32.to_radians(),
+        falloff: 4.0,
+        color: Vec3::ONE,
+        attenuation: Vec3::X,
+    }];
+    in_code.ambient = Vec3::ONE;
+    assert!(render(&from_file).pixels() == render(&in_code).pixels(), "the file's spot light is the one in code");
+    assert!(parse("90").is_ok(), "90° is a hemisphere");
+    for bad in ["0", "-10", "90.5", "180"] {
+        let e = parse(bad).expect_err(bad).to_string();
+        assert!(e.contains("outside (0°, 90°]"), "angle {bad}: {e}");
+    }
 }
 
 #[test]
@@ -147,11 +252,10 @@ fn no_lights_renders_ambient_only() {
 
 /// Flat and smooth normals on the course's bound-bunny_200 (camera at (2, 0, 0)):
 /// the images differ, and smooth shading normals are continuous across edges.
+#[cfg_attr(shared_scenes_missing, ignore = "needs the third-party scenes (docs/testing.md)")]
 #[test]
 fn flat_and_smooth_normals_on_bunny_200() {
-    if shared_scenes("flat_and_smooth_normals_on_bunny_200").is_none() {
-        return;
-    }
+    let _ = shared_scenes();
     let smooth = load_at(&project_scene("a2-bunny.toml"), 96, 96);
     let mut flat = smooth.clone();
     let Shape::Mesh(mesh) = &flat.objects[0].shape else { panic!("a mesh") };
@@ -259,9 +363,14 @@ fn a2_reference_images() {
     scene.settings.width = 160;
     scene.settings.height = 120;
     assert_image_snapshot!("default_160x120", render(&scene));
-    if shared_scenes("a2_reference_images").is_none() {
-        return;
-    }
+}
+
+/// The course's assignment-2 scene and the Cornell box (both use meshes from the
+/// third-party scenes).
+#[cfg_attr(shared_scenes_missing, ignore = "needs the third-party scenes (docs/testing.md)")]
+#[test]
+fn a2_reference_images_of_the_course_scenes() {
+    let _ = shared_scenes();
     assert_image_snapshot!("a2_course_128", render(&load_at(&project_scene("a2-course.toml"), 128, 128)));
     assert_image_snapshot!("cornell_box_128", render(&load_at(&project_scene("cornell-box.toml"), 128, 128)));
 }
