@@ -21,22 +21,20 @@ fn default_scene_reference() {
     assert_image_snapshot!("default_160x120", render_a1(&scene));
 }
 
+#[cfg_attr(shared_scenes_missing, ignore = "needs the third-party scenes (docs/testing.md)")]
 #[test]
 fn assignment_1_reference() {
-    if shared_scenes("assignment_1_reference").is_none() {
-        return;
-    }
+    let _ = shared_scenes();
     let scene = load_at(&project_scene("a1-course.toml"), 128, 128);
     assert_image_snapshot!("a1_course_128", render_a1(&scene));
 }
 
 /// The course's check: bunny end-on in the middle, the z = +1 sphere on the left,
 /// and the id AOV names exactly those objects where they should be.
+#[cfg_attr(shared_scenes_missing, ignore = "needs the third-party scenes (docs/testing.md)")]
 #[test]
 fn assignment_1_layout_and_id_aov() {
-    if shared_scenes("assignment_1_layout_and_id_aov").is_none() {
-        return;
-    }
+    let _ = shared_scenes();
     let scene = load_at(&project_scene("a1-course.toml"), 128, 128);
     let opts = RenderOptions {
         aovs: AovSet { id: true, depth: true, normal: true, density: true, cost: true },
@@ -44,11 +42,12 @@ fn assignment_1_layout_and_id_aov() {
     };
     let out = a1_casting::render(&scene, &opts).unwrap();
     let id = out.aovs.id.as_ref().unwrap();
-    // Brute force tests every primitive (the bunny's triangles and the 2 spheres) for every ray.
-    assert!(
-        out.aovs.cost.as_ref().unwrap().pixels().iter().all(|&c| c == out.stats.primitive_tests as f32 / 128.0 / 128.0)
-    );
-    assert_eq!(out.stats.primitive_tests % (128 * 128), 0);
+    // Brute force tests every primitive for every ray: bound-bunny_1k's 1000
+    // triangles and the 2 spheres, 1002 tests and no node visits per pixel.
+    assert_eq!(scene.triangle_count(), 1000);
+    let cost = out.aovs.cost.as_ref().unwrap();
+    assert!(cost.pixels().iter().all(|&c| c == 1002.0), "cost per pixel: {:?}", &cost.pixels()[..4]);
+    assert_eq!((out.stats.primitive_tests, out.stats.nodes_visited), (1002 * 128 * 128, 0));
     // Objects in scene order: 0 bunny, 1 sphere z=+1, 2 sphere z=−1.
     assert_eq!(scene.objects[1].name.as_deref(), Some("sphere z=+1"));
     let mut seen = std::collections::BTreeSet::new();
@@ -62,14 +61,32 @@ fn assignment_1_layout_and_id_aov() {
     assert_eq!(id.get(104, 64), 2.0, "z=−1 sphere on the right");
     assert_eq!(id.get(64, 64), 0.0, "bunny in the middle");
     assert_eq!(id.get(0, 0), -1.0);
-    // Depth: a miss is +inf; the front of the z=+1 sphere is 3 − 0.4 = 2.6 away on its axis.
+    // Depth: a miss is +inf; on a sphere, t along the unit camera ray, against the
+    // closed form in f64 (the near root of |o + t·d − c|² = r²) within T4's bound of
+    // 4ε(|o − c| + r). Every pixel of both spheres.
     let depth = out.aovs.depth.as_ref().unwrap();
     assert_eq!(depth.get(0, 0), f32::INFINITY);
     let cam = common::camera::Camera::new(scene.camera, 128, 128).unwrap();
-    let (j, k) = (23.0, 64.0);
-    let ray = cam.ray(j, k);
-    let expect = a1_casting::sphere::Sphere { center: Vec3::Z, radius: 0.4 }.intersect(&ray, f32::INFINITY).unwrap();
-    assert_eq!(depth.get(23, 64), expect);
+    let mut sphere_pixels = 0;
+    for k in 0..128 {
+        for j in 0..128 {
+            let center = match id.get(j, k) as i32 {
+                1 => DVec3::Z,
+                2 => -DVec3::Z,
+                _ => continue,
+            };
+            let ray = cam.ray(j as f32, k as f32);
+            let (o, d) = (ray.origin.as_dvec3() - center, ray.dir.as_dvec3().normalize());
+            let (b, c) = (o.dot(d), o.length_squared() - 0.16);
+            let t = -b - (b * b - c).sqrt();
+            let bound = 4.0 * f64::from(f32::EPSILON) * (o.length() + 0.4);
+            let got = f64::from(depth.get(j, k));
+            assert!((got - t).abs() <= bound, "pixel ({j}, {k}): depth {got} vs {t} (bound {bound:.1e})");
+            sphere_pixels += 1;
+        }
+    }
+    assert!(sphere_pixels > 200, "{sphere_pixels} sphere pixels");
+    let ray = cam.ray(23.0, 64.0);
     // Normals are unit and face the camera.
     let normal = out.aovs.normal.as_ref().unwrap();
     let n = normal.get(23, 64);
