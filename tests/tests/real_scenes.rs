@@ -36,9 +36,10 @@ fn hit_mask(scene: &Scene) -> Channel {
     out.aovs.id.unwrap()
 }
 
+#[cfg_attr(shared_scenes_missing, ignore = "needs the third-party scenes (docs/testing.md)")]
 #[test]
 fn every_spd_scene_renders_in_a1_without_nan() {
-    let Some(shared) = shared_scenes("every_spd_scene_renders_in_a1_without_nan") else { return };
+    let shared = shared_scenes();
     let nffs = files(&shared.join("spd"), "nff");
     assert_eq!(nffs.len(), 53);
     for path in nffs {
@@ -113,9 +114,10 @@ fn mirror<T: Copy>(v: &[T], width: usize) -> Vec<T> {
 /// (hit mask) agrees with the reference's non-background region, a2's coarse
 /// brightness layout correlates with the reference's, and for both the left–right
 /// mirror image agrees less (the render is not mirrored).
+#[cfg_attr(shared_scenes_missing, ignore = "needs the third-party scenes (docs/testing.md)")]
 #[test]
 fn spd_scenes_match_the_published_images() {
-    let Some(shared) = shared_scenes("spd_scenes_match_the_published_images") else { return };
+    let shared = shared_scenes();
     // The silhouette must agree; then either it tells the mirror image apart, or (where
     // geometry fills the whole frame: balls, rings) the brightness layout does.
     // Thresholds, with what they allow for: a silhouette shifted by one pixel costs
@@ -156,9 +158,10 @@ fn spd_scenes_match_the_published_images() {
     assert!(failures.is_empty(), "composition differs from the published images: {failures:?}");
 }
 
+#[cfg_attr(shared_scenes_missing, ignore = "needs the third-party scenes (docs/testing.md)")]
 #[test]
 fn every_obj_and_smf_model_loads_and_renders() {
-    let Some(shared) = shared_scenes("every_obj_and_smf_model_loads_and_renders") else { return };
+    let shared = shared_scenes();
     let mut models: Vec<PathBuf> = files(&shared.join("smf"), "smf");
     for dir in std::fs::read_dir(shared.join("obj")).unwrap() {
         let dir = dir.unwrap().path();
@@ -171,17 +174,34 @@ fn every_obj_and_smf_model_loads_and_renders() {
         let scene = load(&path, 24);
         let image = a2_shading::render(&scene, 1, &RenderOptions::default()).unwrap().image;
         assert_eq!(image.count_non_finite(), 0, "{}", path.display());
-        // The default camera frames the model: its centre pixel region is geometry.
+        // The default camera frames the model: it looks at the centre of the model's
+        // box from where the box's bounding sphere fills 17.3° of the 20° half-view
+        // (model_scene.rs), so every hit lies in the disc of radius
+        // 11.5 · tan 17.3° / tan 20° = 9.84 pixels around the image centre; and the
+        // model is not a speck: it spans its box's longest edge (≥ 2r/√3), which is
+        // at least 24.9° off the view direction (z is), so over 0.42 · 2/√3 · 9.84
+        // = 4.8 pixels of the image.
         let mask = hit_mask(&scene);
-        let hits = mask.pixels().iter().filter(|&&id| id >= 0.0).count();
-        // (texture-options-issue-85.obj is one sliver of a triangle: a few pixels.)
-        assert!(hits > 0, "{}: the model is not in view", path.display());
+        let (mut lo, mut hi, mut outside) = ([u32::MAX; 2], [0u32; 2], 0);
+        for k in 0..24 {
+            for j in 0..24 {
+                if mask.get(j, k) >= 0.0 {
+                    (lo, hi) = ([lo[0].min(j), lo[1].min(k)], [hi[0].max(j), hi[1].max(k)]);
+                    outside += usize::from((f64::from(j) - 11.5).hypot(f64::from(k) - 11.5) > 9.84);
+                }
+            }
+        }
+        assert!(hi[0] >= lo[0], "{}: the model is not in view", path.display());
+        assert_eq!(outside, 0, "{}: hits outside the framing disc", path.display());
+        let span = (hi[0] - lo[0]).max(hi[1] - lo[1]) + 1;
+        assert!(span >= 4, "{}: the model spans only {span} pixels", path.display());
     }
 }
 
+#[cfg_attr(shared_scenes_missing, ignore = "needs the third-party scenes (docs/testing.md)")]
 #[test]
 fn real_scene_reference_images() {
-    let Some(shared) = shared_scenes("real_scene_reference_images") else { return };
+    let shared = shared_scenes();
     for (name, file) in [
         ("spd_tetra_s3", "spd/tetra_s3.nff"),
         ("spd_rings_s1", "spd/rings_s1.nff"),
