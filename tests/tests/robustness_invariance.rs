@@ -37,8 +37,10 @@
 use std::sync::Arc;
 
 use a3_accel::AccelOptions;
+use common::aov::AovSet;
 use common::compare;
-use common::image::Image;
+use common::glam::DVec2;
+use common::image::{Channel, Image};
 use common::math::{DVec3, Vec3};
 use common::render::RenderOptions;
 use common::scene::{Material, Scene, Shape};
@@ -173,4 +175,129 @@ fn t9b_inexact_scaling_and_far_translation_stay_within_flip_0_005() {
          control {fnaive:.5}; (what the quantisation itself changes: {quantisation:.5} against the exact scene)"
     );
     assert!(f2 <= MAX_FLIP && f3 <= MAX_FLIP, "T9b translation 1e5: FLIP above {MAX_FLIP}");
+}
+
+/// The id AOVs (object index per pixel, −1 on a miss) of a2's and a3's renders.
+fn ids(scene: &Scene) -> [Channel; 2] {
+    let opts = RenderOptions { aovs: AovSet { id: true, ..AovSet::default() }, ..options() };
+    let a2 = a2_shading::render(scene, 1, &opts).expect("a2 render").aovs.id.expect("id AOV");
+    let a3 = a3_accel::render(scene, 1, &AccelOptions::default(), &opts).expect("a3 render").output.aovs.id;
+    [a2, a3.expect("id AOV")]
+}
+
+/// Whether pixel (j, k) of `id` has a 4-neighbour that shows another object (or the
+/// background): a silhouette pixel, whose ray passes within a pixel of an edge.
+fn on_silhouette(id: &Channel, j: u32, k: u32) -> bool {
+    let v = id.get(j, k);
+    let (w, h) = (id.width(), id.height());
+    [(-1i32, 0i32), (1, 0), (0, -1), (0, 1)].iter().any(|&(dj, dk)| {
+        let (x, y) = (j as i32 + dj, k as i32 + dk);
+        x >= 0 && y >= 0 && x < w as i32 && y < h as i32 && id.get(x as u32, y as u32) != v
+    })
+}
+
+/// Pixel count and centroid (mean column and row) of object `o` in `id`.
+fn footprint(id: &Channel, o: usize) -> (usize, DVec2) {
+    let (mut n, mut sum) = (0, DVec2::ZERO);
+    for k in 0..id.height() {
+        for j in 0..id.width() {
+            if id.get(j, k) == o as f32 {
+                n += 1;
+                sum += DVec2::new(f64::from(j), f64::from(k));
+            }
+        }
+    }
+    (n, sum / n.max(1) as f64)
+}
+
+/// How far `test`'s geometry is from `reference`'s, seen in the id AOV: the pixels
+/// whose object differs (and how many of them are not silhouette pixels of the
+/// reference), and the largest move of an object's centroid, in pixels.
+#[derive(Debug)]
+struct IdChange {
+    differing: usize,
+    off_silhouette: usize,
+    silhouette: usize,
+    max_centroid_move: f64,
+}
+
+fn id_change(reference: &Channel, test: &Channel, objects: usize) -> IdChange {
+    let (mut differing, mut off_silhouette, mut silhouette) = (0, 0, 0);
+    for k in 0..reference.height() {
+        for j in 0..reference.width() {
+            let edge = on_silhouette(reference, j, k);
+            silhouette += usize::from(edge);
+            if reference.get(j, k) != test.get(j, k) {
+                differing += 1;
+                off_silhouette += usize::from(!edge);
+            }
+        }
+    }
+    let max_centroid_move =
+        (0..objects).map(|o| (footprint(reference, o).1 - footprint(test, o).1).length()).fold(0.0, f64::max);
+    IdChange { differing, off_silhouette, silhouette, max_centroid_move }
+}
+
+/// The most pixels whose object may differ between two renders of the same
+/// geometry computed with different roundings: a ray can change its object only if
+/// it passes within the f32 resolution δ of a silhouette edge, δ = 8ε × the largest
+/// coordinate (8, the ground quad's corners; after the kernels' exact first
+/// subtraction of the ray origin, the far copy's arithmetic is that of the scene at
+/// the origin). A pixel is at least 0.0077 rad × 2 (the nearest hit is over 2 units
+/// away) = 0.015 units wide, and the edges are at most `silhouette` pixels long, so
+/// ⌈silhouette · δ / 0.015⌉: 1 pixel for the ~800 silhouette pixels of this scene.
+fn max_flips(silhouette: usize) -> usize {
+    let delta = 8.0 * f64::from(f32::EPSILON) * 8.0;
+    (silhouette as f64 * delta / 0.015).ceil() as usize
+}
+
+/// Whether the geometry seen in `test` is where it is in `reference`: every pixel
+/// whose object differs is a silhouette pixel, and there are at most [`max_flips`].
+fn geometry_unmoved(change: &IdChange) -> bool {
+    change.off_silhouette == 0 && change.differing <= max_flips(change.silhouette)
+}
+
+/// T9b's FLIP bound cannot see a sphere moved by a fraction of a pixel (at 1e5 such a
+/// move costs FLIP ~0.004–0.009, beside the legitimate translation's 0.0035). The id
+/// AOV can: under the scalings and the translation every object covers the same
+/// pixels as in the reference (the scale-1 render; for the translation the quantised
+/// scene moved back), up to [`max_flips`] silhouette pixels; and each object's
+/// centroid stays within 0.05 pixel. Negative control: the far scene with its big
+/// sphere moved by 0.25 and 0.8 pixel (before the translation's rounding) fails.
+#[test]
+fn t9b_geometry_stays_where_it_is_under_scaling_and_translation() {
+    let base = scene();
+    let n = base.objects.len();
+    let [reference, reference_a3] = ids(&base);
+    assert!(reference.pixels() == reference_a3.pixels(), "a2 and a3 see the same objects");
+    let check = |case: &str, reference: &Channel, id: &Channel| {
+        let change = id_change(reference, id, n);
+        eprintln!(
+            "T9b id AOV, {case}: {change:?} (at most {} silhouette pixels may differ)",
+            max_flips(change.silhouette)
+        );
+        assert!(geometry_unmoved(&change), "T9b {case}: the geometry moved: {change:?}");
+        assert!(change.max_centroid_move <= 0.05, "T9b {case}: an object moved by {} pixel", change.max_centroid_move);
+    };
+    for s in [1e-3, 1e3] {
+        for (stage, id) in ["a2", "a3"].iter().zip(ids(&scaled_scene(&base, s))) {
+            check(&format!("scale {s:e}, {stage}"), &reference, &id);
+        }
+    }
+    let offset = DVec3::splat(1e5);
+    let far = translated_scene(&base, offset);
+    let [back, _] = ids(&translated_scene(&far, -offset));
+    for (stage, id) in ["a2", "a3"].iter().zip(ids(&far)) {
+        check(&format!("translation 1e5, {stage}"), &back, &id);
+    }
+    // Negative control. A pixel is 0.0436 units wide at the big sphere's distance.
+    for px in [0.25, 0.8] {
+        let mut moved = base.clone();
+        let Shape::Sphere { center, .. } = &mut moved.objects[2].shape else { panic!("object 2 is the big sphere") };
+        center.x += px * 0.0436;
+        let [id, _] = ids(&translated_scene(&moved, offset));
+        let change = id_change(&back, &id, n);
+        eprintln!("T9b negative control, the big sphere moved by {px} pixel: {change:?}");
+        assert!(!geometry_unmoved(&change), "T9b: a sphere moved by {px} pixel should fail the id check");
+    }
 }
