@@ -212,8 +212,24 @@ mod tests {
         assert!((n - Vec3::new(-1.0, 0.0, 1.0).normalize()).length() < 1e-6, "{n:?}");
         // The other nappe (above the apex) is not part of the cone.
         assert_eq!(c.intersect(&Ray::new(Vec3::new(-3.0, 0.0, 1.5), Vec3::X), f32::INFINITY), None);
-        // A ray along the side line direction (A = 0) still finds its one crossing.
-        let along = Ray::new(Vec3::new(-2.0, 0.0, 0.0), Vec3::new(1.0, 0.0, -1.0));
-        let _ = c.intersect(&along, f32::INFINITY);
+        // A ray parallel to one side line (the one from (−1, 0, 0) to the apex, so
+        // A = 0 and the quadratic is linear) crosses the opposite side once: from
+        // (−0.5, 0, −0.5) it passes under the open base into the cone and leaves
+        // through the side at (0.5, 0, 0.5), where the outward normal is (1, 0, 1)/√2.
+        // Exactly parallel (direction (1, 0, 1): A is exactly 0) and normalised (A
+        // a rounding error away from 0, so the quadratic's far root is huge): the same hit.
+        let exit = Vec3::new(0.5, 0.0, 0.5);
+        for (dir, t_exit) in [(Vec3::new(1.0, 0.0, 1.0), 1.0), (Vec3::new(1.0, 0.0, 1.0).normalize(), 2f32.sqrt())] {
+            let along = Ray::new(Vec3::new(-0.5, 0.0, -0.5), dir);
+            let (t, part) = c.intersect(&along, f32::INFINITY).expect("the ray crosses the side");
+            assert!((t - t_exit).abs() < 1e-5 && part == ConePart::Side, "{dir:?}: t = {t}, {part:?}");
+            let sp = c.surface(&along, t, part);
+            assert!((sp.point - exit).length() < 1e-5, "{dir:?}: {:?}", sp.point);
+            assert!((sp.normal - Vec3::new(1.0, 0.0, 1.0).normalize()).length() < 1e-5, "{dir:?}: {:?}", sp.normal);
+            // Started 1.2 higher, it meets that side's line only beyond the apex, at
+            // (−0.1, 0, 1.1) on the other nappe, which is not part of the cone: no hit.
+            let above = Ray::new(Vec3::new(-0.5, 0.0, 0.7), dir);
+            assert_eq!(c.intersect(&above, f32::INFINITY), None, "{dir:?}");
+        }
     }
 }
