@@ -84,8 +84,7 @@ impl SamplerKind {
             }
             SamplerKind::MultiJittered => correlated_multi_jittered(i, n, seed),
             SamplerKind::Hammersley => {
-                let shift = Vec2::new(unit_float(hash_all(&[seed, 6])), unit_float(hash_all(&[seed, 7])));
-                let p = Vec2::new((i as f32 + 0.5) / n as f32, radical_inverse_2(i)) + shift;
+                let p = hammersley(i, n) + hammersley_shift(seed);
                 p - p.floor()
             }
             SamplerKind::Sobol => sobol_owen(i, seed),
@@ -104,6 +103,17 @@ pub fn square_root(n: u32) -> Option<u32> {
 #[must_use]
 pub fn radical_inverse_2(i: u32) -> f32 {
     unit_float(i.reverse_bits())
+}
+
+/// Point i of the n-point Hammersley set, ((i + ½)/n, φ₂(i)), before the per-pixel
+/// shift; for n = 2^m a (0, m, 2)-net in base 2.
+fn hammersley(i: u32, n: u32) -> Vec2 {
+    Vec2::new((i as f32 + 0.5) / n as f32, radical_inverse_2(i))
+}
+
+/// The pixel's Cranley–Patterson shift of the Hammersley set (added modulo 1).
+fn hammersley_shift(seed: u32) -> Vec2 {
+    Vec2::new(unit_float(hash_all(&[seed, 6])), unit_float(hash_all(&[seed, 7])))
 }
 
 /// A pseudo-random permutation of 0..l applied to i (Kensler 2013, "Correlated
@@ -253,23 +263,71 @@ mod tests {
         assert_eq!(cells, [1; 16]);
     }
 
-    #[test]
-    fn sobol_and_hammersley_are_stratified_in_elementary_intervals() {
-        // A (0, m, 2)-net in base 2: every 1/4 × 1/4 box of 16 points holds one point,
-        // and so does every 1/2 × 1/8 and 1/8 × 1/2 box.
-        for kind in [SamplerKind::Sobol] {
-            for seed in 0..10 {
-                let p = points(kind, 16, seed);
-                for (bx, by) in [(4usize, 4usize), (2, 8), (8, 2)] {
-                    let mut cells = vec![0; 16];
-                    for q in &p {
-                        cells[(q.y * by as f32) as usize * bx + (q.x * bx as f32) as usize] += 1;
-                    }
-                    assert!(cells.iter().all(|&c| c == 1), "{kind:?} seed {seed}, boxes {bx}×{by}: {cells:?}");
-                }
+    /// Whether `p` (n = 2^m points) has exactly one point in every elementary
+    /// interval of volume 1/n: every box of 2^a × 2^b equal cells with a + b = m.
+    fn is_a_0_m_2_net(p: &[Vec2]) -> Result<(), String> {
+        let n = p.len();
+        let m = n.trailing_zeros();
+        assert_eq!(1 << m, n, "n is a power of two");
+        for a in 0..=m {
+            let (bx, by) = (1usize << a, 1usize << (m - a));
+            let mut cells = vec![0; n];
+            for q in p {
+                cells[(q.y * by as f32) as usize * bx + (q.x * bx as f32) as usize] += 1;
+            }
+            if cells.iter().any(|&c| c != 1) {
+                return Err(format!("boxes {bx}×{by}: {cells:?}"));
             }
         }
-        // Unshifted Hammersley x-coordinates are the cell centres; y the radical inverse.
+        Ok(())
+    }
+
+    #[test]
+    fn sobol_and_hammersley_are_stratified_in_elementary_intervals() {
+        // Sobol′: a (0, m, 2)-net in base 2 for every pixel's scramble: every one of
+        // the 1×16, 2×8, 4×4, 8×2 and 16×1 boxes of 16 points holds one point.
+        for n in [16u32, 64] {
+            for seed in 0..10 {
+                let p = points(SamplerKind::Sobol, n, seed);
+                is_a_0_m_2_net(&p).unwrap_or_else(|e| panic!("Sobol n={n} seed {seed}: {e}"));
+            }
+        }
+        // Hammersley: the set ((i + ½)/n, φ₂(i)) is such a net …
+        for n in [16u32, 64, 256] {
+            let p: Vec<Vec2> = (0..n).map(|i| hammersley(i, n)).collect();
+            is_a_0_m_2_net(&p).unwrap_or_else(|e| panic!("Hammersley n={n}: {e}"));
+            // … with φ₂(i) the base-2 radical inverse (here digit by digit in f64).
+            for (i, q) in p.iter().enumerate() {
+                let (mut phi, mut scale, mut k) = (0.0f64, 0.5, i);
+                while k > 0 {
+                    phi += scale * (k & 1) as f64;
+                    (k, scale) = (k >> 1, scale / 2.0);
+                }
+                assert_eq!(f64::from(q.y), phi, "φ₂({i})");
+            }
+        }
+        // … and each pixel's samples are that net shifted modulo 1 by the pixel's
+        // own shift (so a shifted elementary interval still holds one point each),
+        // which keeps one point in every one of the n columns and n rows of width 1/n.
+        for n in [16u32, 64] {
+            for seed in 0..10 {
+                let shift = hammersley_shift(seed);
+                let p = points(SamplerKind::Hammersley, n, seed);
+                for (i, q) in p.iter().enumerate() {
+                    let unshifted = hammersley(i as u32, n) + shift;
+                    assert_eq!(*q, unshifted - unshifted.floor(), "n={n} seed {seed} sample {i}");
+                }
+                let (mut rows, mut cols) = (vec![0; n as usize], vec![0; n as usize]);
+                for q in &p {
+                    cols[(q.x * n as f32) as usize] += 1;
+                    rows[(q.y * n as f32) as usize] += 1;
+                }
+                assert!(rows.iter().chain(&cols).all(|&c| c == 1), "Hammersley n={n} seed {seed}: {rows:?} {cols:?}");
+            }
+        }
+        let shifts: std::collections::HashSet<_> =
+            (0..10).map(|s| hammersley_shift(s).to_array().map(f32::to_bits)).collect();
+        assert_eq!(shifts.len(), 10, "every pixel has its own shift");
         assert_eq!(radical_inverse_2(1), 0.5);
         assert_eq!(radical_inverse_2(3), 0.75);
     }
