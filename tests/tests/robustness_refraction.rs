@@ -5,13 +5,16 @@
 //! **Properties** (proptest, fixed seed, 20 000 cases): random unit wᵢ and n,
 //! η ∈ [1/2.5, 2.5], either side of the surface:
 //! * Snell: |sin θᵢ − η sin θₜ| **≤ 1e-5**; ||wₜ| − 1| **≤ 1e-5** (Mitsuba's atol);
-//!   wₜ leaves through the other side;
+//!   wₜ leaves through the other side, in the plane of incidence (|wₜ · (wᵢ × n)|
+//!   **≤ 1e-5**);
 //! * the TIR decision equals the f64 one except within **1e-6** of the critical
 //!   cosine; F ∈ **[0, 1]**, F = **1 under TIR**, and F within 1e-5 of f64 (where
 //!   cos θₜ > 0.05: nearer the critical angle F is too steep for that).
 //!
-//! **Exact values and edge inputs:** F(1, 1.5) = 0.04 ± 1e-6; F(0, 1.5) = 1; glass →
-//! air at 45° is TIR; Snell over 20 angles; η = 1 gives F = 0 and wₜ = −wᵢ (5e-7);
+//! **Exact values and edge inputs:** F(1, 1.5) = 0.04 ± 1e-6; F(0, 1.5) = 1; glass
+//! in air against Fresnel's sine/tangent form at five angles, the printed 45° values
+//! and Brewster's angle; glass → air at 45° is TIR; Snell over 20 angles; η = 1 gives
+//! F = 0 and wₜ = −wᵢ (5e-7);
 //! cos θ ∈ {±1, 0, −0.0, 1 + ulp} and non-unit, zero and NaN vectors never give NaN.
 //!
 //! **Negative controls:** the unguarded square root ([`refract_naive`]) is NaN past
@@ -85,6 +88,9 @@ proptest! {
                 let (sin_i, sin_t) = (wi.cross(n).length(), wt.cross(n).length());
                 prop_assert!((sin_i - eta_eff * sin_t).abs() <= 1e-5, "Snell residual {}", sin_i - eta_eff * sin_t);
                 prop_assert!(wt.dot(n) * cos_i <= 0.0, "wt on the same side as wi");
+                // wt stays in the plane of incidence, spanned by wi and n.
+                let out_of_plane = wt.dot(wi.cross(n));
+                prop_assert!(out_of_plane.abs() <= 1e-5, "wt leaves the plane of incidence by {out_of_plane}");
                 // F against f64, except near the critical angle, where F is steep
                 // (dF/dcos θ → ∞) and f32's cos θ decides it.
                 let cos_t_ref = (1.0 - (1.0 - f64::from(cos_i).powi(2)) / f64::from(eta_eff).powi(2)).max(0.0).sqrt();
@@ -125,11 +131,29 @@ fn t10_exact_values_and_edge_inputs() {
     assert_eq!(refract(wi45, -Vec3::Z, 1.5), None);
     assert_eq!(refract(wi45, Vec3::Z, 1.0 / 1.5), None);
     assert_eq!(fresnel_dielectric(-c45, 1.5), 1.0);
-    // Hecht's tables (glass n = 1.5) at 10° and 45°, here from the f64 formula.
-    for deg in [10.0f32, 45.0] {
-        let c = deg.to_radians().cos();
-        assert!((f64::from(fresnel_dielectric(c, 1.5)) - reference(c, 1.5).1).abs() <= 1e-6);
+    // Glass (n = 1.5) in air, against values that do not come from the cosine form
+    // the code (and `reference`) use: Fresnel's sine and tangent form,
+    // R = ½ (sin²(θi − θt)/sin²(θi + θt) + tan²(θi − θt)/tan²(θi + θt)), in f64 at
+    // 10°, 30°, 45°, 60° and 80°; the figures optics texts print, R = 4 % at normal
+    // incidence and R_s = 9.2 %, R_p = 0.85 % at 45° (to their printed digits); and at
+    // Brewster's angle atan 1.5, R_p = 0 and R_s = ((n² − 1)/(n² + 1))², so R = 0.073964.
+    let sine_tangent_form = |deg: f64| {
+        let (i, t) = (deg.to_radians(), (deg.to_radians().sin() / 1.5).asin());
+        0.5 * ((i - t).sin().powi(2) / (i + t).sin().powi(2) + (i - t).tan().powi(2) / (i + t).tan().powi(2))
+    };
+    let f = |deg: f64| f64::from(fresnel_dielectric(deg.to_radians().cos() as f32, 1.5));
+    for deg in [10.0, 30.0, 45.0, 60.0, 80.0] {
+        assert!(
+            (f(deg) - sine_tangent_form(deg)).abs() <= 1e-6,
+            "F at {deg}°: {} vs {}",
+            f(deg),
+            sine_tangent_form(deg)
+        );
     }
+    assert!((f(0.0) - 0.04).abs() <= 1e-6, "F at 0°: {}", f(0.0));
+    assert!((f(45.0) - 0.5 * (0.092 + 0.0085)).abs() <= 0.5 * (0.0005 + 0.00005), "F at 45°: {}", f(45.0));
+    let brewster = 1.5f64.atan().to_degrees();
+    assert!((f(brewster) - 0.5 * (1.25f64 / 3.25).powi(2)).abs() <= 1e-6, "F at Brewster's angle: {}", f(brewster));
     // Snell over 20 angles, both ways.
     for i in 0..20 {
         let theta = (i as f32 + 0.5) * std::f32::consts::FRAC_PI_2 / 20.0;

@@ -257,6 +257,8 @@ struct T3Counts {
     centroid_rays: usize,
     centroid_misses: usize,
     random_rays: usize,
+    /// Of those, per kind: needles, tiny triangles at the origin, small ones at 1e3.
+    random_rays_by_kind: [usize; 3],
     random_disagreements: usize,
     too_close_to_call: usize,
 }
@@ -293,7 +295,7 @@ fn t3_counts<F: FnMut(&common::scene::Scene, &Ray) -> Option<Hit>>(mut trace: F,
     }
     // Needles (aspect 1e6), tiny triangles at the origin, small ones far away.
     let kinds = [(1.0, 1e-6, DVec3::ZERO), (1e-6, 0.8e-6, DVec3::ZERO), (1e-3, 0.8e-3, DVec3::splat(1e3))];
-    for &(length, width, center) in &kinds {
+    for (kind, &(length, width, center)) in kinds.iter().enumerate() {
         for _ in 0..300 {
             let center = center + rng.in_cube(0.1 * length);
             let tri = random_triangle(&mut rng, length, width, center);
@@ -334,6 +336,7 @@ fn t3_counts<F: FnMut(&common::scene::Scene, &Ray) -> Option<Hit>>(mut trace: F,
                     c.centroid_misses += usize::from(hit.is_none());
                 } else {
                     c.random_rays += 1;
+                    c.random_rays_by_kind[kind] += 1;
                     c.random_disagreements += usize::from(hit.is_some() != expected);
                 }
             }
@@ -352,6 +355,16 @@ fn t3_degenerate_tiny_and_needle_triangles() {
     assert!(robust.centroid_rays >= 8000, "T3: too few centroid rays were checked");
     assert_eq!(robust.centroid_misses, 0, "T3: rays to the centroid missed");
     assert_eq!(robust.random_disagreements, 0, "T3: hits disagree with the f64 reference");
+    // The random-point check must have checked something. On the tiny triangles at
+    // the origin (edges 1e-6, origins within 1e-4) f32 resolves ~1e-10, a 10⁻⁴ of
+    // the width, so all but ~0.1 % of their 3000 random rays are decisive: require 99 %.
+    // (On the needles and the far triangles f32 cannot place a random point against
+    // an edge at all, 8ε of the coordinates is their width; the centroid rays carry them.)
+    assert!(
+        robust.random_rays_by_kind[1] >= 2970,
+        "T3: too few decisive random rays: {:?}",
+        robust.random_rays_by_kind
+    );
 
     let naive = t3_counts(|scene, ray| CramerBruteForce::new(scene).intersect(ray, f32::INFINITY, &mut stats), 30);
     eprintln!("T3 negative control (Cramer + fixed ε): {naive:?}");
