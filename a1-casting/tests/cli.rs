@@ -171,6 +171,26 @@ fn outputs_aovs_and_stats_json() {
     for f in ["out.png", "out.depth.exr", "out.normal.exr", "out.id.exr", "stats.json"] {
         assert!(dir.join(f).is_file(), "{f} written");
     }
+    // Each AOV file holds its own quantity: an id of one of the default scene's 7
+    // objects, or −1 exactly where the depth is +∞; a finite positive depth and a unit
+    // normal wherever something was hit.
+    let id = common::image::Channel::read_exr(dir.join("out.id.exr")).unwrap();
+    let depth = common::image::Channel::read_exr(dir.join("out.depth.exr")).unwrap();
+    let normal = common::image::read_image(dir.join("out.normal.exr")).unwrap();
+    assert_eq!((id.width(), id.height(), depth.width(), normal.height()), (32, 24, 32, 24));
+    let (mut hits, mut misses) = (0, 0);
+    for ((&i, &d), n) in id.pixels().iter().zip(depth.pixels()).zip(normal.pixels()) {
+        assert!(i.fract() == 0.0 && (-1.0..7.0).contains(&i), "id {i}");
+        if i < 0.0 {
+            misses += 1;
+            assert_eq!(d, f32::INFINITY, "a miss has depth +inf");
+        } else {
+            hits += 1;
+            assert!(d.is_finite() && d > 0.0, "depth {d} of a hit");
+            assert!((n.length() - 1.0).abs() < 1e-5, "normal {n} of a hit");
+        }
+    }
+    assert!(hits > 100 && misses > 10, "{hits} hits, {misses} misses");
     let stats: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     for key in [
         "width",

@@ -115,6 +115,8 @@ fn images_are_bit_identical_for_any_thread_count() {
     assert_eq!(bits(&one), bits(&five));
     assert_eq!(one.stats, two.stats);
     assert_eq!(one.stats.rays_primary, 96 * 72);
+    // …and the renders did use those thread counts (else this proves nothing).
+    assert_eq!((one.threads, two.threads, five.threads), (1, 2, 5));
 }
 
 fn scene_with(objects: Vec<Object>) -> Scene {

@@ -157,6 +157,7 @@ fn supersampled_images_are_the_same_for_any_thread_count() {
         let two = a4(&scene, sampling, &RenderOptions { threads: Some(2), ..Default::default() });
         assert_eq!(bits(&one.image), bits(&two.image), "{sampling:?}");
         assert_eq!(one.stats, two.stats);
+        assert_eq!((one.threads, two.threads), (1, 2), "the thread counts were used");
     }
 }
 
@@ -260,6 +261,7 @@ fn thin_lens_renders_are_the_same_for_any_thread_count() {
         let two = a4(&scene, sampling, &RenderOptions { threads: Some(2), ..Default::default() });
         assert_eq!(bits(&one.image), bits(&two.image), "{sampling:?}");
         assert_eq!(one.stats, two.stats);
+        assert_eq!((one.threads, two.threads), (1, 2), "the thread counts were used");
     }
     // …and the lens changes the picture (the test above would pass for a pinhole too).
     let pinhole = a4(&two_depths(""), uniform(SamplerKind::Jittered, 16, FilterKind::Box), &RenderOptions::default());
