@@ -257,13 +257,14 @@ fn geometry_unmoved(change: &IdChange) -> bool {
     change.off_silhouette == 0 && change.differing <= max_flips(change.silhouette)
 }
 
-/// T9b's FLIP bound cannot see a sphere moved by a fraction of a pixel (at 1e5 such a
-/// move costs FLIP ~0.004–0.009, beside the legitimate translation's 0.0035). The id
-/// AOV can: under the scalings and the translation every object covers the same
+/// T9b's FLIP bound cannot see a sphere moved by a fraction of a pixel (at 1e5 the
+/// small sphere moved by a quarter pixel measures FLIP 0.0050, within the bound, beside
+/// the legitimate translation's 0.0035). The id AOV can: under the scalings and the translation every object covers the same
 /// pixels as in the reference (the scale-1 render; for the translation the quantised
 /// scene moved back), up to [`max_flips`] silhouette pixels; and each object's
-/// centroid stays within 0.05 pixel. Negative control: the far scene with its big
-/// sphere moved by 0.25 and 0.8 pixel (before the translation's rounding) fails.
+/// centroid stays within 0.05 pixel. Negative control: the far scene with its small
+/// sphere moved by 0.25 pixel, or its big one by 0.8 pixel (before the translation's
+/// rounding), fails.
 #[test]
 fn t9b_geometry_stays_where_it_is_under_scaling_and_translation() {
     let base = scene();
@@ -290,14 +291,16 @@ fn t9b_geometry_stays_where_it_is_under_scaling_and_translation() {
     for (stage, id) in ["a2", "a3"].iter().zip(ids(&far)) {
         check(&format!("translation 1e5, {stage}"), &back, &id);
     }
-    // Negative control. A pixel is 0.0436 units wide at the big sphere's distance.
-    for px in [0.25, 0.8] {
+    // Negative control: the small far sphere moved by a quarter pixel (FLIP 0.0050,
+    // within T9b's FLIP bound) and the big one by 0.8 pixel. A pixel is 0.0659 and
+    // 0.0436 units wide at their distances.
+    for (object, px, pixel_width) in [(3, 0.25, 0.0659), (2, 0.8, 0.0436)] {
         let mut moved = base.clone();
-        let Shape::Sphere { center, .. } = &mut moved.objects[2].shape else { panic!("object 2 is the big sphere") };
-        center.x += px * 0.0436;
+        let Shape::Sphere { center, .. } = &mut moved.objects[object].shape else { panic!("a sphere") };
+        center.x += px * pixel_width;
         let [id, _] = ids(&translated_scene(&moved, offset));
         let change = id_change(&back, &id, n);
-        eprintln!("T9b negative control, the big sphere moved by {px} pixel: {change:?}");
+        eprintln!("T9b negative control, sphere {object} moved by {px} pixel: {change:?}");
         assert!(!geometry_unmoved(&change), "T9b: a sphere moved by {px} pixel should fail the id check");
     }
 }
