@@ -78,13 +78,18 @@ pub fn locate_shared_scenes(env: Option<std::ffi::OsString>, root: &Path) -> Res
             }
             dir
         }
-        None => scene::find_shared_scenes(root).ok_or_else(|| {
-            format!(
-                "the third-party scenes are missing: no shared/scenes folder beside {} or any folder above it, and \
-                 {var} is not set. {HOW_TO_GET_SHARED_SCENES}",
-                root.display()
-            )
-        })?,
+        // The search of `scene::find_shared_scenes`, without its look at the
+        // environment (which is `env` here, so that this can be tested).
+        None => std::path::absolute(root)
+            .ok()
+            .and_then(|root| root.ancestors().map(|a| a.join("shared").join("scenes")).find(|d| d.is_dir()))
+            .ok_or_else(|| {
+                format!(
+                    "the third-party scenes are missing: no shared/scenes folder beside {} or any folder above it, and \
+                     {var} is not set. {HOW_TO_GET_SHARED_SCENES}",
+                    root.display()
+                )
+            })?,
     };
     let missing: Vec<&str> = SHARED_SCENES_PARTS.into_iter().filter(|p| !dir.join(p).is_dir()).collect();
     if missing.is_empty() {
