@@ -40,12 +40,13 @@ fn a_missing_folder_is_an_error_saying_how_to_get_it() {
 fn detection_is_current() {
     let now = locate_shared_scenes(std::env::var_os(common::scene::SHARED_SCENES_ENV), &workspace_root());
     if cfg!(shared_scenes_missing) {
-        eprintln!("the tests that need the third-party scenes are ignored: {}", now.as_ref().unwrap_err());
-        assert!(
-            now.is_err(),
-            "the third-party scenes are at {} now, but the tests were compiled without them: run `touch tests/build.rs` \
-             and test again",
-            now.as_ref().unwrap().display()
-        );
+        match now {
+            Err(e) => eprintln!("the tests that need the third-party scenes are ignored: {e}"),
+            Ok(dir) => panic!(
+                "the third-party scenes are at {} now, but the tests were compiled without them: run `touch \
+                 tests/build.rs` and test again",
+                dir.display()
+            ),
+        }
     }
 }
