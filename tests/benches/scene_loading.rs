@@ -18,18 +18,18 @@ fn main() {
 
 fn bench_load(b: Bencher, name: &str) {
     let path = tests::shared_scenes().join("spd").join(format!("{name}.nff"));
-    let scene = common::scene::nff::load(&path, &mut Vec::new()).unwrap_or_else(|e| panic!("{e}"));
-    eprintln!("{name}.nff: {} objects, {} triangles", scene.objects.len(), scene.triangle_count());
+    // Fail with the loader's message, not inside the timing loop.
+    common::scene::nff::load(&path, &mut Vec::new()).unwrap_or_else(|e| panic!("{e}"));
     b.bench(|| common::scene::nff::load(black_box(&path), &mut Vec::new()).map(|s| s.objects.len()));
 }
 
-/// 9345 polygons (36 610 triangles), most of them concave 144-gons.
+/// 9345 polygons (36 610 triangles), the gear faces concave 144-gons.
 #[divan::bench(sample_count = 10)]
 fn gears_s4(b: Bencher) {
     bench_load(b, "gears_s4");
 }
 
-/// 9120 `pp` patches with normals and 144 polygons.
+/// 9120 `pp` patches with normals and 144 polygons (9408 triangles).
 #[divan::bench(sample_count = 10)]
 fn teapot_s12(b: Bencher) {
     bench_load(b, "teapot_s12");
