@@ -45,7 +45,7 @@ fn expected_pixel(scene: &Scene, j: u32, k: u32) -> Vec3 {
                 assert_eq!(attenuation, Vec3::X, "the closed form has no attenuation");
                 (position, color, Some((direction.as_dvec3(), f64::from(cone_angle), f64::from(falloff))))
             }
-            Light::Directional { .. } => unreachable!("the closed form has point and spot lights"),
+            Light::Directional { .. } | Light::Area { .. } => unreachable!("the closed form has point and spot lights"),
         };
         let l = (position.as_dvec3() - p).normalize();
         let ndl = n.dot(l);

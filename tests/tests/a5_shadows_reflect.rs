@@ -106,10 +106,15 @@ fn the_tree_aov_counts_each_pixels_secondary_rays() {
     let opts = RenderOptions { aovs: common::aov::AovSet::parse("tree").unwrap(), ..Default::default() };
     let out = a5(&scene, &Options::for_scene(&scene), &opts);
     assert!(out.aovs.tree.as_ref().unwrap().pixels().iter().all(|&n| n == 5.0));
-    // On the course scene, with adaptive supersampling: the AOV sums to the counters.
-    if shared_scenes("the_tree_aov_counts_each_pixels_secondary_rays").is_none() {
-        return;
-    }
+}
+
+/// On the course scene, with and without adaptive supersampling, the tree AOV sums
+/// to the render's reflection and refraction counters.
+#[test]
+#[cfg_attr(shared_scenes_missing, ignore = "needs the third-party scenes (docs/testing.md)")]
+fn the_tree_aov_sums_to_the_counters() {
+    let _ = shared_scenes();
+    let opts = RenderOptions { aovs: common::aov::AovSet::parse("tree").unwrap(), ..Default::default() };
     let course = load_at(&project_scene("a5-course.toml"), 48, 48);
     for sampling in [Sampling::default(), Sampling::Adaptive(Adaptive { tolerance: 0.05, max_level: 2 })] {
         let options = Options {
@@ -436,12 +441,17 @@ fn a_scene_without_lights_or_mirrors_is_a4s_image() {
 }
 
 #[test]
-fn assignment_5_reference_images() {
+fn assignment_5_reference_image_of_the_default_scene() {
     let mut default = scene::default_scene(&mut Vec::new()).unwrap();
     default.settings.width = 160;
     default.settings.height = 120;
     assert_image_snapshot!("default_160x120", a5_default(&default).image);
-    let Some(shared) = shared_scenes("assignment_5_reference_images") else { return };
+}
+
+#[test]
+#[cfg_attr(shared_scenes_missing, ignore = "needs the third-party scenes (docs/testing.md)")]
+fn assignment_5_reference_images() {
+    let shared = shared_scenes();
     let course = load_at(&project_scene("a5-course.toml"), 128, 128);
     assert_image_snapshot!("a5_course_128", a5_default(&course).image);
     for name in ["balls_s1", "rings_s1"] {

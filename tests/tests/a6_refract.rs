@@ -366,10 +366,11 @@ fn haines_counts_reflection_and_refraction_at_every_transmitter() {
 }
 
 #[test]
+#[cfg_attr(shared_scenes_missing, ignore = "needs the third-party scenes (docs/testing.md)")]
 fn mount_reflects_and_refracts_equally() {
     // Haines' mount: only the four glass spheres spawn rays, and a ray that entered
     // a sphere is never totally reflected inside it, so every node spawns both.
-    let Some(shared) = shared_scenes("mount_reflects_and_refracts_equally") else { return };
+    let shared = shared_scenes();
     let scene = load_at(&shared.join("spd/mount_s1.nff"), 512, 512);
     let s = a6(&spd::scene(&scene), &spd::options(&Options::for_scene(&scene))).stats;
     assert_eq!(s.rays_primary, 513 * 513);
@@ -389,8 +390,13 @@ fn closed_glass_meshes_wound_inward_are_reported() {
     assert!(notes.len() == 1 && notes[0].contains("wound inward"), "{notes:?}");
     scene.objects[0].inside_out = true;
     assert!(a6_refract::orientation::inward_glass(&scene).is_empty(), "inside_out turns it the right way");
-    // Haines' gears: every transparent polygon faces outward (whitted.md §2).
-    let Some(shared) = shared_scenes("closed_glass_meshes_wound_inward_are_reported") else { return };
+}
+
+/// Haines' gears: every transparent polygon faces outward (whitted.md §2).
+#[test]
+#[cfg_attr(shared_scenes_missing, ignore = "needs the third-party scenes (docs/testing.md)")]
+fn the_glass_gears_face_outward() {
+    let shared = shared_scenes();
     let gears = load_at(&shared.join("spd/gears_s1.nff"), 64, 64);
     assert!(a6_refract::orientation::inward_glass(&gears).is_empty());
 }
@@ -439,7 +445,12 @@ fn assignment_6_reference_images() {
     assert_image_snapshot!("default_160x120", a6_default(&default).image);
     let whitted = load_at(&project_scene("whitted-1980.toml"), 160, 120);
     assert_image_snapshot!("whitted_160x120", a6_default(&whitted).image);
-    let Some(shared) = shared_scenes("assignment_6_reference_images") else { return };
+}
+
+#[test]
+#[cfg_attr(shared_scenes_missing, ignore = "needs the third-party scenes (docs/testing.md)")]
+fn assignment_6_reference_images_of_the_shared_scenes() {
+    let shared = shared_scenes();
     let course = load_at(&project_scene("a6-course.toml"), 128, 128);
     assert_image_snapshot!("a6_course_128", a6_default(&course).image);
     for name in ["mount_s1", "gears_s1"] {
