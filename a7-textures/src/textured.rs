@@ -137,6 +137,9 @@ impl Textured {
 
     /// The shading normal `n` (world, facing the ray) bumped by `bump` at `f`.
     fn bumped(&self, scene: &Scene, hit: &Hit, f: &Footprint, bump: &Bump, n: Vec3) -> Vec3 {
+        if bump.scale == 0.0 {
+            return n;
+        }
         let object = &scene.objects[hit.object as usize];
         let parts = linear_parts(object);
         // Normals go to object space by Mᵀ (the inverse of M⁻ᵀ), and back by M⁻ᵀ.

@@ -443,7 +443,7 @@ fn assignment_6_reference_images() {
     default.settings.width = 160;
     default.settings.height = 120;
     assert_image_snapshot!("default_160x120", a6_default(&default).image);
-    let whitted = load_at(&project_scene("whitted-1980.toml"), 160, 120);
+    let whitted = load_at(&project_scene("whitted-1980-polygons.toml"), 160, 120);
     assert_image_snapshot!("whitted_160x120", a6_default(&whitted).image);
 }
 
