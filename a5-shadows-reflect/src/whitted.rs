@@ -18,7 +18,7 @@
 //! only where the sample's term is not zero.
 
 use a2_shading::phong::{self, Coefficients};
-use common::color::Rgb;
+use common::color::{Rgb, saturate};
 use common::math::Vec3;
 use common::ray::{Hit, Ray};
 use common::render::{Aggregate, Integrator, World};
@@ -133,7 +133,9 @@ impl<A: Aggregate, O: Optics> Integrator<A> for Whitted<O> {
 }
 
 impl<O: Optics> Whitted<O> {
-    /// The light arriving along `ray`, whose closest hit is `hit`.
+    /// The light arriving along `ray`, whose closest hit is `hit`, saturated at
+    /// `f32::MAX` ([`common::color::saturate`]) so that a zero weight above never
+    /// meets an infinity.
     fn radiance<A: Aggregate>(
         &self,
         ray: &Ray,
@@ -144,7 +146,7 @@ impl<O: Optics> Whitted<O> {
     ) -> Rgb {
         let Some(hit) = hit else { return world.scene.background };
         let shading = self.optics.surface(world.scene, ray, hit, &node.footprint);
-        let mut color = self.local(&shading, ray, hit, node.depth, world, stats);
+        let mut color = saturate(self.local(&shading, ray, hit, node.depth, world, stats));
         if !self.tree.spawns_at(node.depth) {
             return color;
         }
@@ -158,7 +160,7 @@ impl<O: Optics> Whitted<O> {
             stats.rays_refract += 1;
             color += self.child(&child, node, world, stats);
         }
-        color
+        saturate(color)
     }
 
     /// k ⊙ (what the child ray brings back, times what it picks up on the way).

@@ -18,6 +18,15 @@ pub fn srgb_to_linear(c: f32) -> f32 {
     if c <= 0.040_45 { c / 12.92 } else { ((c + 0.055) / 1.055).powf(2.4) }
 }
 
+/// `c` with every +∞ channel replaced by `f32::MAX`: radiance beyond what an `f32`
+/// holds (a coefficient of 10³⁸, light summed over many paths) saturates instead of
+/// becoming ∞, and a later 0·∞ a NaN. Finite values and NaN pass unchanged.
+#[inline]
+#[must_use]
+pub fn saturate(c: Rgb) -> Rgb {
+    Vec3::select(c.cmpeq(Vec3::INFINITY), Vec3::splat(f32::MAX), c)
+}
+
 /// One channel as stored in a PNG: clamp to [0, 1], encode to sRGB, round to 8 bits.
 /// NaN maps to 0 (the render loop counts NaNs before they get here).
 #[must_use]
@@ -45,6 +54,14 @@ mod tests {
         // 0.18 (mid grey) → 118 and 0.5 → 188, as the image crate's colour conversion gives.
         assert_eq!(encode_srgb8(0.18), 118);
         assert_eq!(encode_srgb8(0.5), 188);
+    }
+
+    #[test]
+    fn infinite_radiance_saturates() {
+        let c = saturate(Vec3::new(f32::INFINITY, 1.0, f32::MAX));
+        assert_eq!(c, Vec3::new(f32::MAX, 1.0, f32::MAX));
+        assert!(saturate(Vec3::splat(f32::NAN)).x.is_nan(), "a NaN is not hidden");
+        assert_eq!(saturate(Vec3::splat(f32::MAX) * 2.0) * 0.0, Vec3::ZERO, "so 0·(too bright) is 0, not NaN");
     }
 
     #[test]

@@ -234,7 +234,7 @@ impl<A: Aggregate, S: ImageSampler, I: Integrator<A>> Pipeline<'_, A, S, I> {
         stats.rays_primary += 1;
         let hit = self.world.intersect(&ray, stats);
         stats.hits_primary += u64::from(hit.is_some());
-        let c = self.integrator.shade(&ray, hit.as_ref(), 0, &self.world, stats);
+        let c = crate::color::saturate(self.integrator.shade(&ray, hit.as_ref(), 0, &self.world, stats));
         stats.non_finite_samples += u64::from(!c.is_finite());
         c
     }

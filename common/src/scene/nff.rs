@@ -316,6 +316,14 @@ impl<'a> Reader<'a> {
             *slot = self.number(e, &|| name.into())?;
         }
         let [r, g, b, kd, ks, shininess, t, ior] = v;
+        // A negative coefficient subtracts light, a negative exponent makes the
+        // highlight infinite where R·V = 0.
+        for (what, x) in [("red", r), ("green", g), ("blue", b), ("Kd", kd), ("Ks", ks), ("Shine", shininess), ("T", t)]
+        {
+            if x < 0.0 {
+                return Err(self.error(e.line, format!("`f`: {what} must be ≥ 0, not {x}")));
+            }
+        }
         // ior matters only where T > 0, and ≤ 0 there means 1.
         let ior = if t > 0.0 && ior > 0.0 { ior } else { 1.0 };
         let key = [r, g, b, kd, ks, shininess, t, ior].map(|x| (x + 0.0).to_bits()); // + 0.0: −0 is 0

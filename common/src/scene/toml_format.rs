@@ -118,12 +118,22 @@ pub fn parse(text: &str, path: Option<&Path>, warnings: &mut Vec<String>) -> Res
     .build(raw)
 }
 
-/// Adds "did you mean …?" to serde's "unknown field `x`, expected one of `a`, `b`".
+/// Adds "did you mean …?" to serde's "unknown field `x`, expected one of `a`, `b`"
+/// and to toml's "unexpected keys in table: x, available keys: a, b" (inline tables).
 fn with_suggestion(message: &str) -> String {
     let message = message.trim_end();
-    let Some(rest) = message.strip_prefix("unknown field `") else { return message.to_string() };
-    let Some((field, expected)) = rest.split_once('`') else { return message.to_string() };
-    let candidates: Vec<&str> = expected.split('`').skip(1).step_by(2).collect();
+    let (field, candidates): (&str, Vec<&str>) = if let Some(rest) = message.strip_prefix("unknown field `") {
+        let Some((field, expected)) = rest.split_once('`') else { return message.to_string() };
+        (field, expected.split('`').skip(1).step_by(2).collect())
+    } else if let Some(rest) = message.strip_prefix("unexpected keys in table: ") {
+        let Some((fields, available)) = rest.split_once(", available keys: ") else { return message.to_string() };
+        if fields.contains(',') {
+            return message.to_string();
+        }
+        (fields, available.split(", ").collect())
+    } else {
+        return message.to_string();
+    };
     match suggest(field, candidates) {
         Some(best) => format!("{message}; did you mean `{best}`?"),
         None => message.to_string(),
@@ -184,15 +194,15 @@ struct RawRender {
 #[serde(deny_unknown_fields)]
 struct RawMaterial {
     color: Option<RgbSpec>,
-    ka: Option<Real>,
-    kd: Option<Real>,
-    ks: Option<Real>,
+    ka: Option<Spanned<Real>>,
+    kd: Option<Spanned<Real>>,
+    ks: Option<Spanned<Real>>,
     specular_color: Option<RgbSpec>,
-    shininess: Option<Real>,
-    kr: Option<RgbSpec>,
-    kt: Option<RgbSpec>,
-    ior: Option<Real>,
-    absorption: Option<RgbSpec>,
+    shininess: Option<Spanned<Real>>,
+    kr: Option<Spanned<RgbSpec>>,
+    kt: Option<Spanned<RgbSpec>>,
+    ior: Option<Spanned<Real>>,
+    absorption: Option<Spanned<RgbSpec>>,
     fresnel: Option<bool>,
     texture: Option<Spanned<String>>,
     ks_texture: Option<Spanned<String>>,
@@ -531,7 +541,7 @@ impl<F: Fn(Range<usize>, String) -> SceneError> Builder<'_, F> {
             self.textures.push(texture);
         }
         for (name, m) in &raw.materials {
-            let mut material = material(name, m);
+            let mut material = material(name, m, self.at, self.warnings)?;
             material.textures.color = m.texture.as_ref().map(|t| self.bind(t, Encoding::Srgb)).transpose()?;
             material.textures.ks = m.ks_texture.as_ref().map(|t| self.bind(t, Encoding::Srgb)).transpose()?;
             material.textures.kr = m.kr_texture.as_ref().map(|t| self.bind(t, Encoding::Srgb)).transpose()?;
@@ -886,25 +896,54 @@ fn resolve(file: &str, dir: &Path) -> Result<PathBuf, String> {
     }
 }
 
-fn material(name: &str, m: &RawMaterial) -> Material {
+/// Material `name`, its values checked: the coefficients (ka, kd, ks, kr, kt), the
+/// exponent and the absorption are ≥ 0 (a negative one would subtract light, or with
+/// σ < 0 amplify it without bound), η is > 0; a kr or kt above 1 multiplies the light
+/// at every bounce, which is legal but rarely meant, and gets a warning.
+fn material<F: Fn(Range<usize>, String) -> SceneError>(
+    name: &str,
+    m: &RawMaterial,
+    at: &F,
+    warnings: &mut Vec<String>,
+) -> Result<Material, SceneError> {
     let d = Material::default();
-    let real = |r: Option<Real>, default: f32| r.map_or(default, |r| r.0);
-    let rgb = |c: Option<RgbSpec>, default: Rgb| c.map_or(default, |c| c.0);
-    Material {
+    let real = |r: &Option<Spanned<Real>>, what: &str, default: f32, ok: fn(f32) -> bool, rule: &str| match r {
+        None => Ok(default),
+        Some(v) if ok(v.get_ref().0) => Ok(v.get_ref().0),
+        Some(v) => Err(at(v.span(), format!("material `{name}`: {what} must be {rule}, not {}", v.get_ref().0))),
+    };
+    let rgb = |c: &Option<Spanned<RgbSpec>>, what: &str, default: Rgb| match c {
+        None => Ok(default),
+        Some(v) if v.get_ref().0.min_element() >= 0.0 => Ok(v.get_ref().0),
+        Some(v) => {
+            Err(at(v.span(), format!("material `{name}`: {what} must be ≥ 0 in every channel, not {}", v.get_ref().0)))
+        }
+    };
+    let non_negative: fn(f32) -> bool = |x| x >= 0.0;
+    let material = Material {
         name: name.to_string(),
-        color: rgb(m.color, d.color),
-        ka: real(m.ka, d.ka),
-        kd: real(m.kd, d.kd),
-        ks: real(m.ks, d.ks),
-        specular_color: rgb(m.specular_color, d.specular_color),
-        shininess: real(m.shininess, d.shininess),
-        kr: rgb(m.kr, d.kr),
-        kt: rgb(m.kt, d.kt),
-        ior: real(m.ior, d.ior),
-        absorption: rgb(m.absorption, d.absorption),
+        color: m.color.map_or(d.color, |c| c.0),
+        ka: real(&m.ka, "ka", d.ka, non_negative, "≥ 0")?,
+        kd: real(&m.kd, "kd", d.kd, non_negative, "≥ 0")?,
+        ks: real(&m.ks, "ks", d.ks, non_negative, "≥ 0")?,
+        specular_color: m.specular_color.map_or(d.specular_color, |c| c.0),
+        shininess: real(&m.shininess, "shininess", d.shininess, non_negative, "≥ 0")?,
+        kr: rgb(&m.kr, "kr", d.kr)?,
+        kt: rgb(&m.kt, "kt", d.kt)?,
+        ior: real(&m.ior, "ior", d.ior, |x| x > 0.0, "> 0")?,
+        absorption: rgb(&m.absorption, "absorption", d.absorption)?,
         fresnel: m.fresnel.unwrap_or(d.fresnel),
         textures: super::TextureBindings::default(),
+    };
+    for (what, v) in [("kr", &m.kr), ("kt", &m.kt)] {
+        let Some(v) = v.as_ref().filter(|v| v.get_ref().0.max_element() > 1.0) else { continue };
+        let message = format!(
+            "material `{name}`: {what} = {} is above 1: each bounce multiplies the light it carries",
+            v.get_ref().0
+        );
+        warnings.push(at(v.span(), message).to_string());
     }
+    Ok(material)
 }
 
 fn light(raw: &RawLight) -> Result<Light, String> {
@@ -1106,5 +1145,81 @@ mod tests {
         assert!(e.message.contains("zero length"), "{e}");
         let e = parse_err(&format!("{CAMERA}\n[[objects]]\nmesh = {{ file = \"@shared/none.smf\" }}\n"));
         assert!(e.message.contains("none.smf"), "{e}");
+    }
+
+    #[test]
+    fn materials_out_of_range_are_errors_at_their_key() {
+        let bad = |key: &str| parse_err(&format!("{CAMERA}\n[materials.glass]\nkt = 0.9\n{key}\n"));
+        for (key, says) in [
+            ("absorption = [0.1, -0.2, 0]", "absorption must be ≥ 0 in every channel"),
+            ("ior = 0", "ior must be > 0, not 0"),
+            ("ior = -1.5", "ior must be > 0"),
+            ("kd = -0.1", "kd must be ≥ 0"),
+            ("shininess = -3", "shininess must be ≥ 0"),
+            ("kr = -0.5", "kr must be ≥ 0"),
+        ] {
+            let e = bad(key);
+            assert!(e.message.contains(says) && e.message.contains("`glass`") && e.line == Some(8), "{key}: {e}");
+        }
+        let e = parse_err(&format!("{CAMERA}\n[materials.glass]\nkt = -0.9\n"));
+        assert!(e.message.contains("kt must be ≥ 0") && e.line == Some(7), "{e}");
+        let e = parse_err(&format!("{CAMERA}\n[materials.glass]\nabsorption = nan\n"));
+        assert!(e.message.contains("not a finite number") && e.line == Some(7), "{e}");
+    }
+
+    #[test]
+    fn glass_that_adds_light_is_a_warning_and_renders_as_written() {
+        let mut warnings = Vec::new();
+        let scene =
+            parse(&format!("{CAMERA}\n[materials.glass]\nkt = [1.2, 0.5, 0.5]\nkr = 0.3\n"), None, &mut warnings)
+                .unwrap();
+        assert_eq!(scene.materials[0].kt, Vec3::new(1.2, 0.5, 0.5), "kept as written");
+        assert_eq!(warnings.len(), 1, "{warnings:?}");
+        assert!(warnings[0].contains(":7:") && warnings[0].contains("kt = [1.2, 0.5, 0.5] is above 1"), "{warnings:?}");
+    }
+
+    #[test]
+    fn area_lights_and_inside_out() {
+        let scene = parse_ok(&format!(
+            "{CAMERA}\n[[lights]]\nrectangle = {{ corner = [0, 4, 0], edge1 = [1, 0, 0], edge2 = [0, 0, 2], intensity = 2, samples = 3 }}\n\
+             [[lights]]\ndisk = {{ center = [0, 4, 0], normal = [0, -2, 0], radius = 0.5 }}\n\
+             [[lights]]\nsphere = {{ center = [1, 2, 3], radius = 0.1, color = [1, 0, 0] }}\n\
+             [[objects]]\nsphere = {{ center = [0, 0, 0], radius = 1 }}\ninside_out = true\n"
+        ));
+        assert_eq!(
+            scene.lights[0],
+            Light::Area {
+                shape: AreaShape::Rectangle {
+                    corner: Vec3::new(0.0, 4.0, 0.0),
+                    edge1: Vec3::X,
+                    edge2: Vec3::new(0.0, 0.0, 2.0)
+                },
+                color: Rgb::splat(2.0),
+                attenuation: Vec3::X,
+                samples: 3,
+            }
+        );
+        let Light::Area { shape: AreaShape::Disk { normal, .. }, samples, .. } = scene.lights[1] else { panic!() };
+        assert_eq!((normal, samples), (-Vec3::Y, 4), "normalised; 4 × 4 by default");
+        assert!(
+            matches!(scene.lights[2], Light::Area { shape: AreaShape::Sphere { .. }, color, .. } if color == Vec3::X)
+        );
+        assert!(scene.objects[0].inside_out);
+        let light_err = |l: &str| parse_err(&format!("{CAMERA}\n[[lights]]\n{l}\n"));
+        for (l, says) in [
+            ("disk = { center = [0, 4, 0], normal = [0, -1, 0], radius = 0 }", "disk light radius must be positive"),
+            ("sphere = { center = [0, 4, 0], radius = -1 }", "sphere light radius must be positive"),
+            ("disk = { center = [0, 4, 0], normal = [0, 0, 0], radius = 1 }", "normal has zero length"),
+            ("rectangle = { corner = [0, 4, 0], edge1 = [1, 0, 0], edge2 = [2, 0, 0] }", "not parallel"),
+            ("rectangle = { corner = [0, 4, 0], edge1 = [0, 0, 0], edge2 = [2, 0, 0] }", "non-zero"),
+            ("sphere = { center = [0, 4, 0], radius = 1, samples = 0 }", "samples = 0"),
+            ("sphere = { center = [0, 4, 0], radius = 1, samples = 65 }", "from 1 to 64"),
+        ] {
+            let e = light_err(l);
+            assert!(e.message.contains(says) && e.line == Some(6), "{l}: {e}");
+        }
+        // A misspelt key: at the key itself, with the one probably meant.
+        let e = light_err("sphere = { center = [0, 4, 0], radius = 1, sample = 4 }");
+        assert!(e.message.contains("did you mean `samples`?") && (e.line, e.column) == (Some(7), Some(44)), "{e}");
     }
 }
