@@ -16,9 +16,9 @@ use libtest_mimic::{Arguments, Failed, Trial};
 use serde_json::Value;
 use tests::gallery::{Gallery, browser, generate, page, scenes, stages};
 
-/// The scenes of the test gallery: the default scene, a course scene with mirrors and
-/// an area light, and Whitted's scene with glass.
-const SCENES: &str = "default,a5-course,whitted-1980";
+/// The scenes of the test gallery: the default scene (lights, mirrors, glass), the
+/// course's first scene (no lights) and Whitted's (a mirror ball and a glass one).
+const SCENES: &str = "default,a1-course,whitted-1980";
 /// Width of the test gallery's renders.
 const SIZE: u32 = 64;
 
@@ -65,7 +65,12 @@ fn files_and_numbers() -> Result<(), Failed> {
     if disk != run {
         let at = disk.bytes().zip(run.bytes()).take_while(|(a, b)| a == b).count();
         let near = |s: &str| s.get(at.saturating_sub(80)..(at + 80).min(s.len())).unwrap_or("").to_string();
-        return Err(format!("gallery.json differs from the run: on disk …{}…, in the run …{}…", near(&disk), near(&run)).into());
+        return Err(format!(
+            "gallery.json differs from the run: on disk …{}…, in the run …{}…",
+            near(&disk),
+            near(&run)
+        )
+        .into());
     }
     for name in ["index.html", "gallery.md"] {
         check(out.join(name).is_file(), || format!("{name} missing"))?;
@@ -84,25 +89,34 @@ fn files_and_numbers() -> Result<(), Failed> {
             for f in files {
                 check(out.join(f).is_file(), || format!("{f} missing"))?;
             }
-            check(e.change_map.is_some() == (i > 0), || format!("{} {}: change map iff not first", scene.name, e.stage))?;
+            check(e.change_map.is_some() == (i > 0), || {
+                format!("{} {}: change map iff not first", scene.name, e.stage)
+            })?;
             check(e.flip_mean.is_finite() && e.flip_mean >= 0.0 && e.rmse.is_finite(), || format!("{e:?}"))?;
             check(e.render.rays_primary > 0, || format!("{} {}: no camera rays", scene.name, e.stage))?;
             check(e.aovs.len() == 3, || format!("{} {}: cost, density, tree", scene.name, e.stage))?;
         }
-        // a1 knows no lights: it says so on a lit scene; a3 is a2 with a BVH, the same image.
-        check(scene.stages[0].ignored.iter().any(|l| l.contains("lights")), || format!("{}: a1 ignores lights", scene.name))?;
+        // a3 is a2 with a BVH: the same image.
         check(scene.stages[2].change_pixels == Some(0), || format!("{}: a3 changed a2's image", scene.name))?;
         // The last stage is what the reference converges to: closer than a1.
-        check(scene.stages[6].flip_mean < scene.stages[0].flip_mean, || format!("{}: a7 not closer than a1", scene.name))?;
+        check(scene.stages[6].flip_mean < scene.stages[0].flip_mean, || {
+            format!("{}: a7 not closer than a1", scene.name)
+        })?;
     }
-    // Mirrors arrive in a5: shadow and reflection rays from there on, none before.
-    let a5 = g.cell("a5-course", "a5").ok_or("a5-course a5")?;
-    let a4 = g.cell("a5-course", "a4").ok_or("a5-course a4")?;
-    check(a4.render.rays_shadow == 0 && a5.render.rays_shadow > 0 && a5.render.rays_reflect > 0, || {
-        format!("a4 {:?}, a5 {:?}", a4.render, a5.render)
+    // a1 knows no lights and says so; a2 says when a scene has none.
+    let a1 = g.cell("default", "a1").ok_or("default a1")?;
+    check(a1.ignored.iter().any(|l| l.starts_with("a1-casting: ignoring 2 lights")), || format!("{:?}", a1.ignored))?;
+    let unlit = g.cell("a1-course", "a2").ok_or("a1-course a2")?;
+    check(unlit.notes.iter().any(|l| l.contains("no lights")), || format!("{:?}", unlit.notes))?;
+    // Shadows and mirrors arrive in a5, glass in a6: their rays from there on, none before.
+    let ray = |stage: &str| g.cell("default", stage).map(|e| e.render.clone()).ok_or(stage.to_string());
+    let (a4, a5, a6) = (ray("a4")?, ray("a5")?, ray("a6")?);
+    check(a4.rays_shadow == 0 && a5.rays_shadow > 0 && a5.rays_reflect > 0 && a5.rays_refract == 0, || {
+        format!("a4 {a4:?}, a5 {a5:?}")
     })?;
+    check(a6.rays_refract > 0, || format!("a6 {a6:?}"))?;
     let md = std::fs::read_to_string(out.join("gallery.md"))?;
-    check(md.contains("| default |") && md.contains("| a5-course |"), || format!("gallery.md: {md}"))?;
+    check(md.contains("| default |") && md.contains("| whitted-1980 |"), || format!("gallery.md: {md}"))?;
     Ok(())
 }
 
@@ -131,7 +145,10 @@ fn cache_reuses_renders() -> Result<(), Failed> {
     let b = first.scenes.iter().find(|s| s.name == "default").ok_or("default")?;
     for (x, y) in a.stages.iter().zip(&b.stages) {
         check(x.flip_mean == y.flip_mean && x.render.rays_total == y.render.rays_total, || {
-            format!("{}: cached {} / {} vs {} / {}", x.stage, x.flip_mean, x.render.rays_total, y.flip_mean, y.render.rays_total)
+            format!(
+                "{}: cached {} / {} vs {} / {}",
+                x.stage, x.flip_mean, x.render.rays_total, y.flip_mean, y.render.rays_total
+            )
         })?;
     }
     Ok(())
@@ -167,8 +184,23 @@ fn in_browser(exe: &Path) -> Result<(), Failed> {
     let page = b.eval(INSPECT)?;
 
     let images = page["images"].as_array().ok_or("no images")?;
-    let expected_images = g.scenes.iter().map(|s| 1 + s.stages.iter().map(|e| 2 + usize::from(e.change_map.is_some()) + usize::from(g.stages.iter().any(|st| st.id == e.stage && st.explains.is_some()))).sum::<usize>()).sum::<usize>();
-    check(images.len() == expected_images, || format!("{} images on the page, {expected_images} expected", images.len()))?;
+    let expected_images = g
+        .scenes
+        .iter()
+        .map(|s| {
+            1 + s
+                .stages
+                .iter()
+                .map(|e| {
+                    2 + usize::from(e.change_map.is_some())
+                        + usize::from(g.stages.iter().any(|st| st.id == e.stage && st.explains.is_some()))
+                })
+                .sum::<usize>()
+        })
+        .sum::<usize>();
+    check(images.len() == expected_images, || {
+        format!("{} images on the page, {expected_images} expected", images.len())
+    })?;
     let broken: Vec<&Value> = images.iter().filter(|i| i["w"].as_u64().unwrap_or(0) == 0).collect();
     check(broken.is_empty(), || format!("images that did not load: {broken:?}"))?;
 
@@ -233,7 +265,12 @@ fn in_browser(exe: &Path) -> Result<(), Failed> {
 
     let errors = b.console_errors();
     check(errors.is_empty(), || format!("the console shows errors:\n{}\n{}", errors.join("\n"), b.stderr_tail()))?;
-    eprintln!("gallery_in_browser: {} images, {} cells checked; screenshot {}", images.len(), cells.len(), shot.display());
+    eprintln!(
+        "gallery_in_browser: {} images, {} cells checked; screenshot {}",
+        images.len(),
+        cells.len(),
+        shot.display()
+    );
     Ok(())
 }
 

@@ -13,7 +13,9 @@ use tests::gallery::{browser, generate, page, scenes};
 
 /// Command line of the gallery generator.
 #[derive(Parser, Debug)]
-#[command(about = "Render every scene with every stage and write the evolution gallery (index.html, gallery.json, gallery.md)")]
+#[command(
+    about = "Render every scene with every stage and write the evolution gallery (index.html, gallery.json, gallery.md)"
+)]
 struct Args {
     /// Output folder (index.html, gallery.json, gallery.md, the images, and cache/).
     #[arg(long, default_value = "target/gallery")]
@@ -22,7 +24,7 @@ struct Args {
     #[arg(long, default_value_t = DEFAULT_SIZE, value_parser = clap::value_parser!(u32).range(8..=4096))]
     size: u32,
     /// Comma-separated scenes: names of the default gallery (default, a1-course … a6-course,
-    /// whitted-1980, cornell-box, balls_s2, mount_s1), other stems in scenes/ or the
+    /// whitted-1980, cornell-box, balls_s3, mount_s5), other stems in scenes/ or the
     /// shared spd/ folder, or scene files. Default: the whole default gallery.
     #[arg(long)]
     scenes: Option<String>,
@@ -95,8 +97,11 @@ fn run(args: &Args) -> Result<(), String> {
         // Three quarters of the page's size: readable, and a smaller file to commit.
         shots.push((root.join("docs").join("gallery.png"), 0.75));
         let md = page::markdown(&gallery, "../");
-        std::fs::write(root.join("docs").join("gallery.md"), format!("# The evolution gallery\n\n{}", docs_intro() + &md))
-            .map_err(|e| format!("docs/gallery.md: {e}"))?;
+        std::fs::write(
+            root.join("docs").join("gallery.md"),
+            format!("# The evolution gallery\n\n{}", docs_intro() + &md),
+        )
+        .map_err(|e| format!("docs/gallery.md: {e}"))?;
         refresh_readme(&root.join("README.md"), &page::markdown(&gallery, ""))?;
     }
     for (shot, scale) in shots {

@@ -137,7 +137,9 @@ impl Browser {
         };
         let url = match rx.recv_timeout(Duration::from_secs(30)) {
             Ok(u) => u,
-            Err(_) => return Err(fail(&mut child, &stderr, "Chromium did not offer the DevTools protocol in 30 s".into())),
+            Err(_) => {
+                return Err(fail(&mut child, &stderr, "Chromium did not offer the DevTools protocol in 30 s".into()));
+            }
         };
         let socket = match connect(&url) {
             Ok(s) => s,
@@ -147,7 +149,8 @@ impl Browser {
             Browser { child, socket, profile, session: String::new(), next_id: 0, events: Vec::new(), stderr };
         let target = browser.call(None, "Target.createTarget", json!({ "url": "about:blank" }))?;
         let target_id = target["targetId"].as_str().ok_or("Target.createTarget gave no targetId")?.to_string();
-        let attached = browser.call(None, "Target.attachToTarget", json!({ "targetId": target_id, "flatten": true }))?;
+        let attached =
+            browser.call(None, "Target.attachToTarget", json!({ "targetId": target_id, "flatten": true }))?;
         browser.session = attached["sessionId"].as_str().ok_or("Target.attachToTarget gave no sessionId")?.to_string();
         for method in ["Page.enable", "Runtime.enable", "Log.enable"] {
             browser.page_call(method, json!({}))?;
@@ -241,7 +244,10 @@ impl Browser {
             json!({ "expression": expression, "returnByValue": true, "awaitPromise": true }),
         )?;
         if let Some(ex) = r.get("exceptionDetails") {
-            return Err(format!("JavaScript error: {}", ex["exception"]["description"].as_str().unwrap_or(&ex.to_string())));
+            return Err(format!(
+                "JavaScript error: {}",
+                ex["exception"]["description"].as_str().unwrap_or(&ex.to_string())
+            ));
         }
         Ok(r["result"]["value"].clone())
     }
@@ -258,7 +264,11 @@ impl Browser {
                     "Runtime.consoleAPICalled" if matches!(p["type"].as_str(), Some("error" | "assert")) => {
                         let args: Vec<String> = p["args"]
                             .as_array()
-                            .map(|a| a.iter().map(|x| x["value"].as_str().map_or_else(|| x.to_string(), String::from)).collect())
+                            .map(|a| {
+                                a.iter()
+                                    .map(|x| x["value"].as_str().map_or_else(|| x.to_string(), String::from))
+                                    .collect()
+                            })
                             .unwrap_or_default();
                         Some(format!("console.{}: {}", p["type"].as_str().unwrap_or("error"), args.join(" ")))
                     }
@@ -321,7 +331,10 @@ impl Browser {
     /// The last lines Chromium wrote on stderr (for diagnosing a failure).
     #[must_use]
     pub fn stderr_tail(&self) -> String {
-        self.stderr.lock().map(|l| l.iter().rev().take(20).rev().cloned().collect::<Vec<_>>().join("\n")).unwrap_or_default()
+        self.stderr
+            .lock()
+            .map(|l| l.iter().rev().take(20).rev().cloned().collect::<Vec<_>>().join("\n"))
+            .unwrap_or_default()
     }
 }
 
@@ -348,7 +361,8 @@ fn connect(url: &str) -> Result<WebSocket<TcpStream>, String> {
     let stream = TcpStream::connect(host).map_err(|e| format!("cannot connect to {host}: {e}"))?;
     stream.set_read_timeout(Some(Duration::from_millis(500))).map_err(|e| e.to_string())?;
     stream.set_nodelay(true).map_err(|e| e.to_string())?;
-    let (mut socket, _) = tungstenite::client(url, stream).map_err(|e| format!("WebSocket handshake with {url}: {e}"))?;
+    let (mut socket, _) =
+        tungstenite::client(url, stream).map_err(|e| format!("WebSocket handshake with {url}: {e}"))?;
     // The page's messages (a screenshot is many megabytes of base64) may be large.
     let mut config = *socket.get_config();
     config.max_message_size = Some(512 << 20);

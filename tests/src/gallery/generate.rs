@@ -117,10 +117,13 @@ pub fn generate(config: &Config) -> Result<Gallery, String> {
                 }
             }
             if r.render.meta.non_finite_samples > 0 {
-                say(&bar, format!(
-                    "gallery: {} with {}: {} NaN or infinite samples",
-                    spec.name, row.about.krate, r.render.meta.non_finite_samples
-                ));
+                say(
+                    &bar,
+                    format!(
+                        "gallery: {} with {}: {} NaN or infinite samples",
+                        spec.name, row.about.krate, r.render.meta.non_finite_samples
+                    ),
+                );
             }
             renders.push(r);
             bar.inc(1);
@@ -239,12 +242,8 @@ fn record(image: String, r: &Rendered) -> Render {
 #[must_use]
 pub fn rmse(reference: &Image, test: &Image) -> f32 {
     let n = reference.pixels().len().max(1) * 3;
-    let sum: f64 = reference
-        .pixels()
-        .iter()
-        .zip(test.pixels())
-        .map(|(a, b)| f64::from((*a - *b).length_squared()))
-        .sum();
+    let sum: f64 =
+        reference.pixels().iter().zip(test.pixels()).map(|(a, b)| f64::from((*a - *b).length_squared())).sum();
     (sum / n as f64).sqrt() as f32
 }
 
@@ -267,7 +266,11 @@ fn write_scene(
     write_png(&dir, "reference.png", reference_image)?;
 
     let max_of = |get: fn(&CachedRender) -> &Option<Channel>| {
-        renders.iter().filter_map(|r| get(&r.render).as_ref()).flat_map(|c| c.pixels().iter().copied()).fold(0.0f32, f32::max)
+        renders
+            .iter()
+            .filter_map(|r| get(&r.render).as_ref())
+            .flat_map(|c| c.pixels().iter().copied())
+            .fold(0.0f32, f32::max)
     };
     let aov_max = AovMax { cost: max_of(|r| &r.cost), density: max_of(|r| &r.density), tree: max_of(|r| &r.tree) };
 
@@ -336,7 +339,7 @@ fn display_path(root: &Path, path: &Path) -> String {
     let (Ok(root), Ok(path)) = (root.canonicalize(), path.canonicalize()) else {
         return path.display().to_string();
     };
-    relative(&root, &path).map_or_else(|| path.display().to_string(), |p| p)
+    relative(&root, &path).unwrap_or_else(|| path.display().to_string())
 }
 
 /// The relative path from folder `from` to `to` (both absolute), with `/` separators.

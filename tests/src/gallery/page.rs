@@ -10,8 +10,16 @@ use super::{Gallery, SceneEntry, StageEntry};
 
 /// The keys of the numbers each (scene, stage) cell shows, in order: each is an
 /// element `data-key="…"` whose text is [`shown`] of the cell's entry.
-pub const SHOWN_KEYS: [&str; 8] =
-    ["flip_mean", "rmse", "seconds_render", "seconds_build", "rays_primary", "rays_shadow", "rays_reflect", "rays_refract"];
+pub const SHOWN_KEYS: [&str; 8] = [
+    "flip_mean",
+    "rmse",
+    "seconds_render",
+    "seconds_build",
+    "rays_primary",
+    "rays_shadow",
+    "rays_reflect",
+    "rays_refract",
+];
 
 /// Milliseconds with three significant digits (at least one decimal below 100 ms).
 #[must_use]
@@ -231,9 +239,20 @@ pub fn plot_svg(scene: &SceneEntry) -> String {
         r#"<svg class="plot" viewBox="0 0 {w} {h}" width="{w}" height="{h}" role="img" aria-label="error and time against stage for {name}">"#,
         name = esc(&scene.name)
     );
-    let _ = write!(s, r#"<rect x="{left}" y="{top}" width="{}" height="{}" class="frame"/>"#, w - left - right, h - top - bottom);
+    let _ = write!(
+        s,
+        r#"<rect x="{left}" y="{top}" width="{}" height="{}" class="frame"/>"#,
+        w - left - right,
+        h - top - bottom
+    );
     for (i, st) in scene.stages.iter().enumerate() {
-        let _ = write!(s, r#"<text x="{}" y="{}" class="tick" text-anchor="middle">{}</text>"#, x(i), h - 6.0, esc(&st.stage));
+        let _ = write!(
+            s,
+            r#"<text x="{}" y="{}" class="tick" text-anchor="middle">{}</text>"#,
+            x(i),
+            h - 6.0,
+            esc(&st.stage)
+        );
     }
     for k in 0..=2 {
         let f = flip_top * f64::from(k) / 2.0;
@@ -281,7 +300,8 @@ pub fn plot_svg(scene: &SceneEntry) -> String {
         );
     }
     let _ = write!(s, r#"<text x="{left}" y="10" class="legend flip">— FLIP</text>"#);
-    let _ = write!(s, r#"<text x="{}" y="10" class="legend time" text-anchor="end">- - time (ms, log)</text>"#, w - right);
+    let _ =
+        write!(s, r#"<text x="{}" y="10" class="legend time" text-anchor="end">- - time (ms, log)</text>"#, w - right);
     s.push_str("</svg>");
     s
 }
@@ -349,7 +369,11 @@ fn cell_html(g: &Gallery, scene: &SceneEntry, i: usize) -> String {
         }
         None => s.push_str(r#"<figure class="none"><div>first stage</div><figcaption>change</figcaption></figure>"#),
     }
-    let _ = write!(s, r#"<figure><img src="{}" alt="error against the converged image"><figcaption>error</figcaption></figure>"#, esc(&e.error_map));
+    let _ = write!(
+        s,
+        r#"<figure><img src="{}" alt="error against the converged image"><figcaption>error</figcaption></figure>"#,
+        esc(&e.error_map)
+    );
     if let Some(a) = info.explains.as_ref().and_then(|name| e.aovs.iter().find(|a| &a.name == name)) {
         let _ = write!(
             s,
@@ -383,7 +407,12 @@ fn cell_html(g: &Gallery, scene: &SceneEntry, i: usize) -> String {
     if !(e.ignored.is_empty() && e.notes.is_empty()) {
         s.push_str(r#"<ul class="remarks">"#);
         for line in &e.ignored {
-            let _ = write!(s, r#"<li class="ignored" title="{}">{}</li>"#, esc(line), esc(&short_remark(line, &info.krate)));
+            let _ = write!(
+                s,
+                r#"<li class="ignored" title="{}">{}</li>"#,
+                esc(line),
+                esc(&short_remark(line, &info.krate))
+            );
         }
         for line in &e.notes {
             let _ = write!(s, r#"<li class="note">{}</li>"#, esc(line));
@@ -410,7 +439,9 @@ fn scene_header(scene: &SceneEntry) -> String {
 pub fn html(g: &Gallery, links: &Links, root: &Path) -> String {
     let mut s = String::new();
     s.push_str("<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">");
-    s.push_str(r#"<meta name="viewport" content="width=device-width, initial-scale=1"><link rel="icon" href="data:,">"#);
+    s.push_str(
+        r#"<meta name="viewport" content="width=device-width, initial-scale=1"><link rel="icon" href="data:,">"#,
+    );
     s.push_str("<title>The evolution gallery: every scene through every stage</title><style>");
     s.push_str(&CSS.replace("VIRIDIS", &false_color::css_gradient()));
     s.push_str("</style></head><body>\n<header><h1>The evolution gallery</h1>");
@@ -811,3 +842,58 @@ const JS: &str = r#"
   window.gallery = { open: open, close: close, state: state };
 })();
 "#;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_are_formatted_as_shown() {
+        assert_eq!(fmt_ms(0.0), "0");
+        assert_eq!(fmt_ms(0.000_123_4), "0.123");
+        assert_eq!(fmt_ms(0.001_234), "1.23");
+        assert_eq!(fmt_ms(0.012_34), "12.3");
+        assert_eq!(fmt_ms(1.234_5), "1235");
+        assert_eq!(fmt_count(9999), "9999");
+        assert_eq!(fmt_count(12_345), "12.3k");
+        assert_eq!(fmt_count(123_456), "123k");
+        assert_eq!(fmt_count(1_234_567), "1.23M");
+        assert_eq!(fmt_count(12_345_678), "12.3M");
+        assert_eq!(fmt_error(0.012_34), "0.0123");
+    }
+
+    #[test]
+    fn remarks_are_shortened() {
+        assert_eq!(
+            short_remark("a1-casting: ignoring 2 lights (shading arrives in a2-shading)", "a1-casting"),
+            "ignoring 2 lights → a2"
+        );
+        assert_eq!(
+            short_remark(
+                "a4-antialias: ignoring 1 area lights' sizes (each is a point light at its centre) (soft shadows arrives in a5-shadows-reflect)",
+                "a4-antialias"
+            ),
+            "ignoring 1 area lights' sizes (each is a point light at its centre) → a5"
+        );
+        assert_eq!(short_remark("something else", "a1-casting"), "something else");
+    }
+
+    #[test]
+    fn module_docs_become_html() {
+        let src = "//! # Title\n//!\n//! Adds:\n//! * [`a`]: one\n//!   more;\n//! * `b`: two\n//!\n//! ```text\n//! x < y\n//! ```\n\nuse x;\n//! not docs\n";
+        let md = module_docs(src);
+        assert!(md.starts_with("# Title") && !md.contains("not docs"), "{md}");
+        assert_eq!(
+            docs_html(&md),
+            "<h4>Title</h4><p>Adds:</p><ul><li><code>a</code>: one more;</li><li><code>b</code>: two</li></ul><pre>x &lt; y\n</pre>"
+        );
+    }
+
+    #[test]
+    fn relative_paths() {
+        use super::super::generate::relative;
+        assert_eq!(relative(Path::new("/w/target/gallery"), Path::new("/w")).as_deref(), Some("../.."));
+        assert_eq!(relative(Path::new("/w"), Path::new("/w/a/b")).as_deref(), Some("a/b"));
+        assert_eq!(relative(Path::new("/w"), Path::new("/w")).as_deref(), Some("."));
+    }
+}

@@ -23,9 +23,9 @@ pub struct Skipped {
 }
 
 /// The SPD scenes of the default gallery (from `../shared/scenes/spd/`): Haines'
-/// sphereflake (mirrors, shadows, 820 spheres) and his fractal mountain with four
-/// glass spheres (refraction, 8,192 triangles).
-pub const SPD_SCENES: [&str; 2] = ["balls_s2", "mount_s1"];
+/// sphereflake (a mirror, three lights, 820 spheres) and his fractal mountain
+/// (2,048 triangles) with four spheres, mirror and glass.
+pub const SPD_SCENES: [&str; 2] = ["balls_s3", "mount_s5"];
 
 /// The project's own scenes of the default gallery, in order, besides the embedded
 /// default and the course scenes (`scenes/aN-course.toml`, all that exist).
@@ -36,16 +36,19 @@ pub const OWN_SCENES: [&str; 2] = ["whitted-1980", "cornell-box"];
 /// Cornell box and [`SPD_SCENES`] when the shared scene folder is there.
 #[must_use]
 pub fn default_scenes(root: &Path) -> (Vec<SceneSpec>, Vec<Skipped>) {
-    let own = |name: &str| SceneSpec { name: name.into(), file: Some(root.join("scenes").join(format!("{name}.toml"))) };
+    let own =
+        |name: &str| SceneSpec { name: name.into(), file: Some(root.join("scenes").join(format!("{name}.toml"))) };
     let mut specs = vec![SceneSpec { name: "default".into(), file: None }];
-    specs.extend((1..=7).map(|n| own(&format!("a{n}-course"))).filter(|s| s.file.as_ref().is_some_and(|f| f.is_file())));
+    specs
+        .extend((1..=7).map(|n| own(&format!("a{n}-course"))).filter(|s| s.file.as_ref().is_some_and(|f| f.is_file())));
     specs.extend(OWN_SCENES.iter().map(|n| own(n)));
     let mut skipped = Vec::new();
     match scene::find_shared_scenes(root) {
-        Some(shared) => specs.extend(SPD_SCENES.iter().map(|n| SceneSpec {
-            name: (*n).into(),
-            file: Some(shared.join("spd").join(format!("{n}.nff"))),
-        })),
+        Some(shared) => specs.extend(
+            SPD_SCENES
+                .iter()
+                .map(|n| SceneSpec { name: (*n).into(), file: Some(shared.join("spd").join(format!("{n}.nff"))) }),
+        ),
         None => skipped.extend(SPD_SCENES.iter().map(|n| Skipped {
             scene: (*n).into(),
             reason: format!(
@@ -77,7 +80,10 @@ pub fn select(root: &Path, list: &str) -> Result<(Vec<SceneSpec>, Vec<Skipped>),
             specs.push(SceneSpec { name, file: Some(file) });
         } else {
             let names: Vec<_> = all.iter().map(|s| s.name.as_str()).collect();
-            return Err(format!("--scenes: no scene `{item}` (the gallery's scenes: {}; or give a file)", names.join(", ")));
+            return Err(format!(
+                "--scenes: no scene `{item}` (the gallery's scenes: {}; or give a file)",
+                names.join(", ")
+            ));
         }
     }
     if specs.is_empty() && skipped.is_empty() {

@@ -87,8 +87,12 @@ const fn row<S: Stage>(about: About, render: RenderFn) -> StageRow {
 
 /// The stages, in order. **Edit a stage's row to change how the gallery renders it.**
 pub const STAGES: [StageRow; 7] = [
-    row::<a1_casting::A1Casting>(A1, |s, _, o| Ok(StageOutput { output: a1_casting::render(s, o)?, seconds_build: 0.0 })),
-    row::<a2_shading::A2Shading>(A2, |s, _, o| Ok(StageOutput { output: a2_shading::render(s, 1, o)?, seconds_build: 0.0 })),
+    row::<a1_casting::A1Casting>(A1, |s, _, o| {
+        Ok(StageOutput { output: a1_casting::render(s, o)?, seconds_build: 0.0 })
+    }),
+    row::<a2_shading::A2Shading>(A2, |s, _, o| {
+        Ok(StageOutput { output: a2_shading::render(s, 1, o)?, seconds_build: 0.0 })
+    }),
     row::<a3_accel::A3Accel>(A3, |s, _, o| a3_accel::render(s, 1, &a3_accel::AccelOptions::default(), o)),
     row::<a4_antialias::A4Antialias>(A4, |s, aa, o| a4_antialias::render(s, &antialias(aa), o)),
     row::<a5_shadows_reflect::A5ShadowsReflect>(A5, |s, aa, o| a5_shadows_reflect::render(s, &whitted(s, aa), o)),
