@@ -78,7 +78,13 @@ fn files_and_numbers() -> Result<(), Failed> {
     let root = tests::workspace_root();
     for st in &g.stages {
         check(root.join(&st.doc).is_file(), || format!("{} does not exist", st.doc))?;
+        let copy = out.join(page::source_page_path(st));
+        check(copy.is_file(), || format!("{} missing", copy.display()))?;
     }
+    // a7 re-exports a6 until it is built, and the page says so.
+    let a7 = g.stages.last().ok_or("no stages")?;
+    let built = !std::fs::read_to_string(root.join(&a7.doc))?.contains("pub use a6_refract::*");
+    check(built == a7.renders_as.is_none(), || format!("a7 renders_as {:?}", a7.renders_as))?;
     for scene in &g.scenes {
         check(out.join(&scene.reference.image).is_file(), || format!("{} missing", scene.reference.image))?;
         check(scene.stages.len() == g.stages.len(), || format!("{}: one entry a stage", scene.name))?;
@@ -158,7 +164,8 @@ const INSPECT: &str = r#"(() => ({
   images: [...document.images].map(i => ({ src: i.getAttribute('src'), w: i.naturalWidth, h: i.naturalHeight })),
   rows: [...document.querySelectorAll('#gallery tbody tr')].map(tr => tr.dataset.scene),
   columns: [...document.querySelectorAll('#gallery thead th.stage[data-stage]')].map(th => th.dataset.stage),
-  docs: [...document.querySelectorAll('#gallery thead a.doc')].map(a => a.href),
+  docs: [...document.querySelectorAll('#gallery thead a.doc')].map(a => ({ hash: a.hash, found: !!document.getElementById(a.hash.slice(1)) })),
+  sources: [...document.querySelectorAll('#gallery thead a.more')].map(a => a.href),
   plots: document.querySelectorAll('#gallery tbody svg.plot').length,
   cells: [...document.querySelectorAll('#gallery td.cell:not(.ref)')].map(td => ({
     scene: td.dataset.scene, stage: td.dataset.stage,
@@ -212,9 +219,14 @@ fn in_browser(exe: &Path) -> Result<(), Failed> {
     check(names(&page["rows"]) == scenes, || format!("rows {:?}, scenes {scenes:?}", page["rows"]))?;
     check(names(&page["columns"]) == stage_ids, || format!("columns {:?}", page["columns"]))?;
     check(page["plots"].as_u64() == Some(scenes.len() as u64), || format!("{} plots", page["plots"]))?;
-    for href in names(&page["docs"]) {
-        let path = href.strip_prefix("file://").ok_or_else(|| format!("doc link {href} is not a file"))?;
-        check(Path::new(path).is_file(), || format!("doc link {href} goes nowhere"))?;
+    // Each column names its stage's docs (in the page) and its lib.rs (a page beside it).
+    let docs = page["docs"].as_array().ok_or("no doc links")?;
+    check(docs.len() == stage_ids.len() && docs.iter().all(|d| d["found"] == true), || format!("doc links {docs:?}"))?;
+    let sources = names(&page["sources"]);
+    check(sources.len() == stage_ids.len(), || format!("source links {sources:?}"))?;
+    for href in &sources {
+        let path = href.strip_prefix("file://").ok_or_else(|| format!("source link {href} is not a file"))?;
+        check(Path::new(path).is_file(), || format!("source link {href} goes nowhere"))?;
     }
 
     let cells = page["cells"].as_array().ok_or("no cells")?;
@@ -262,6 +274,11 @@ fn in_browser(exe: &Path) -> Result<(), Failed> {
     check(w >= 800 && h >= 400, || format!("screenshot {w} × {h}"))?;
     let img = common::image::read_image(&shot)?;
     check(img.width() == w && img.height() == h, || "screenshot size".into())?;
+
+    // A stage's lib.rs page opens from disk too.
+    b.open(&sources[0])?;
+    let title = b.eval("document.title")?;
+    check(title.as_str().is_some_and(|t| t.ends_with("src/lib.rs")), || format!("source page title {title}"))?;
 
     let errors = b.console_errors();
     check(errors.is_empty(), || format!("the console shows errors:\n{}\n{}", errors.join("\n"), b.stderr_tail()))?;

@@ -146,7 +146,7 @@ pub fn generate(config: &Config) -> Result<Gallery, String> {
             rendered,
             cached,
         },
-        stages: STAGES.iter().map(|r| stage_info(r.about)).collect(),
+        stages: STAGES.iter().map(stage_info).collect(),
         reference: stages::reference_description(),
         scenes: entries,
         skipped,
@@ -208,7 +208,8 @@ fn render_cached(
     Ok(Rendered { render, cached: false })
 }
 
-fn stage_info(a: stages::About) -> StageInfo {
+fn stage_info(row: &stages::StageRow) -> StageInfo {
+    let a = row.about;
     StageInfo {
         id: a.id.into(),
         krate: a.krate.into(),
@@ -217,6 +218,7 @@ fn stage_info(a: stages::About) -> StageInfo {
         settings: a.settings.into(),
         explains: a.explains.aov().map(Into::into),
         doc: format!("{}/src/lib.rs", a.krate),
+        renders_as: row.renders_as(),
     }
 }
 
@@ -363,6 +365,11 @@ fn write_outputs(config: &Config, gallery: &Gallery) -> Result<(), String> {
     let json = serde_json::to_string_pretty(gallery).map_err(|e| e.to_string())?;
     write("gallery.json", json.as_bytes())?;
     let links = page::Links::new(&config.root, &config.out);
+    std::fs::create_dir_all(config.out.join("src")).map_err(|e| format!("src/: {e}"))?;
+    for st in &gallery.stages {
+        let source = std::fs::read_to_string(config.root.join(&st.doc)).map_err(|e| format!("{}: {e}", st.doc))?;
+        write(&page::source_page_path(st), page::source_page(st, &source, &links).as_bytes())?;
+    }
     write("index.html", page::html(gallery, &links, &config.root).as_bytes())?;
     write("gallery.md", page::markdown(gallery, &links.prefix).as_bytes())?;
     Ok(())

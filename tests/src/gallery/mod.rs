@@ -84,6 +84,9 @@ pub struct StageInfo {
     pub explains: Option<String>,
     /// Its documentation: the module docs of its `src/lib.rs`, relative to the workspace.
     pub doc: String,
+    /// The crate whose stage it still renders with, when not its own (a7 re-exports
+    /// a6 until it is built).
+    pub renders_as: Option<String>,
 }
 
 /// A scene row.

@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::false_color;
-use super::{Gallery, SceneEntry, StageEntry};
+use super::{Gallery, SceneEntry, StageEntry, StageInfo};
 
 /// The keys of the numbers each (scene, stage) cell shows, in order: each is an
 /// element `data-key="…"` whose text is [`shown`] of the cell's entry.
@@ -111,6 +111,38 @@ impl Links {
     pub fn doc(&self, doc: &str) -> String {
         format!("{}{doc}", self.prefix)
     }
+
+    /// [`Links::doc`] from a folder inside the gallery folder (e.g. `src/`).
+    #[must_use]
+    pub fn doc_from_subfolder(&self, doc: &str) -> String {
+        if self.prefix.starts_with("file://") { self.doc(doc) } else { format!("../{}", self.doc(doc)) }
+    }
+}
+
+/// Where the page keeps its copy of a stage's `src/lib.rs` as HTML (a browser shows
+/// a `.rs` file from disk as whatever type the system maps `.rs` to, often not text).
+#[must_use]
+pub fn source_page_path(st: &StageInfo) -> String {
+    format!("src/{}.lib.rs.html", st.krate)
+}
+
+/// A stage's `src/lib.rs` as an HTML page: its module docs, then the whole file.
+#[must_use]
+pub fn source_page(st: &StageInfo, source: &str, links: &Links) -> String {
+    format!(
+        "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><link rel=\"icon\" href=\"data:,\"><title>{krate}/src/lib.rs</title><style>body {{ font: 14px/1.45 system-ui, sans-serif; max-width: 980px; margin: 16px auto; padding: 0 16px; }} pre {{ background: #f3f2ee; padding: 8px; overflow-x: auto; font-size: 12.5px; }} code {{ font-size: 0.92em; }}</style></head><body><p><a href=\"../index.html#doc-{id}\">← the gallery</a> · in the repository: <a href=\"{repo}\">{krate}/src/lib.rs</a></p><h1>{krate}/src/lib.rs</h1>{docs}<h2>The file</h2><pre>{code}</pre></body></html>\n",
+        krate = esc(&st.krate),
+        id = esc(&st.id),
+        repo = esc(&links.doc_from_subfolder(&st.doc)),
+        docs = docs_html(&module_docs(source)),
+        code = esc(source)
+    )
+}
+
+fn status_html(st: &StageInfo) -> String {
+    st.renders_as.as_ref().map_or_else(String::new, |k| {
+        format!(r#" <span class="status">(not built yet: renders with {})</span>"#, esc(k))
+    })
 }
 
 /// The module documentation (`//!` lines) at the top of a source file.
@@ -481,12 +513,13 @@ pub fn html(g: &Gallery, links: &Links, root: &Path) -> String {
     for st in &g.stages {
         let _ = write!(
             s,
-            r##"<th class="stage" data-stage="{id}" scope="col"><a class="doc" href="{href}" title="{krate}: its module docs (src/lib.rs) say what it adds">{id} · {title}</a><div class="adds">{adds}</div><a class="more" href="#doc-{id}">docs below</a></th>"##,
+            r##"<th class="stage" data-stage="{id}" scope="col"><a class="doc" href="#doc-{id}" title="{krate}: its module docs (src/lib.rs) say what it adds">{id} · {title}</a><div class="adds">{adds}{status}</div><a class="more" href="{src}">{krate}/src/lib.rs</a></th>"##,
             id = esc(&st.id),
-            href = esc(&links.doc(&st.doc)),
+            src = esc(&source_page_path(st)),
             krate = esc(&st.krate),
             title = esc(&st.title),
-            adds = esc(&st.adds)
+            adds = esc(&st.adds),
+            status = status_html(st)
         );
     }
     s.push_str(r#"<th class="stage ref" scope="col">converged<div class="adds">the final stage, many samples: what every error is measured against</div></th></tr></thead><tbody>"#);
@@ -524,8 +557,10 @@ pub fn html(g: &Gallery, links: &Links, root: &Path) -> String {
         let source = std::fs::read_to_string(root.join(&st.doc)).unwrap_or_default();
         let _ = write!(
             s,
-            r#"<article id="doc-{id}"><h3><a href="{href}">{krate}/src/lib.rs</a></h3><div class="gallery-settings">In the gallery: {settings}.</div>{docs}</article>"#,
+            r#"<article id="doc-{id}"><h3><a href="{src}">{krate}/src/lib.rs</a></h3><div class="gallery-settings">In the gallery: {settings}{status}. In the repository: <a href="{href}">{krate}/src/lib.rs</a>.</div>{docs}</article>"#,
             id = esc(&st.id),
+            src = esc(&source_page_path(st)),
+            status = status_html(st),
             href = esc(&links.doc(&st.doc)),
             krate = esc(&st.krate),
             settings = esc(&st.settings),
@@ -581,11 +616,15 @@ pub fn markdown(g: &Gallery, prefix: &str) -> String {
         s.push_str("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
         for (e, st) in scene.stages.iter().zip(&g.stages) {
             let r = &e.render;
+            let adds = st
+                .renders_as
+                .as_ref()
+                .map_or_else(|| st.adds.clone(), |k| format!("{} (not built yet: renders with {k})", st.adds));
             let _ = writeln!(
                 s,
                 "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 st.krate,
-                st.adds,
+                adds,
                 fmt_ms(r.seconds_render),
                 fmt_ms(r.seconds_build),
                 r.rays_primary,
@@ -638,6 +677,7 @@ main { padding: 0 24px 24px; }
 #gallery th.stage a.doc:hover { text-decoration: underline; }
 #gallery th .adds { font-size: 11.5px; color: var(--muted); margin-top: 2px; }
 #gallery th .more { font-size: 11px; }
+.status { color: #8a4b0f; }
 #gallery th.corner { vertical-align: bottom; text-align: left; font-weight: 600; }
 .hint { font-weight: normal; font-size: 11px; color: var(--muted); }
 th.scene { vertical-align: top; text-align: left; font-weight: normal; padding: 4px; background: #fff; border: 1px solid var(--line); border-radius: 6px; }
@@ -673,7 +713,7 @@ section#docs h3 { margin: 6px 0; font-size: 15px; }
 section#docs h4 { margin: 4px 0; font-size: 14px; }
 section#docs pre { background: #f3f2ee; padding: 6px; overflow-x: auto; }
 .gallery-settings { font-size: 12px; color: var(--muted); }
-#viewer { position: fixed; inset: 0; background: #111c; color: #eee; display: flex; flex-direction: column; z-index: 10; }
+#viewer { position: fixed; inset: 0; background: #141416f4; color: #eee; display: flex; flex-direction: column; z-index: 10; }
 #viewer[hidden] { display: none; }
 #viewer .bar { display: flex; flex-wrap: wrap; gap: 6px; align-items: center; padding: 8px 12px; background: #1b1b1d; }
 #viewer .bar .title { font-weight: 600; margin-right: 8px; }
@@ -839,6 +879,9 @@ const JS: &str = r#"
     else if (ev.key === 's' || ev.key === 'S') { state.layout = state.layout === 'slider' ? 'side' : 'slider'; show(); }
   });
   window.addEventListener('resize', () => { if (!viewer.hidden) show(); });
+  // index.html#view=SCENE/STAGE opens the full view (e.g. #view=default/a5).
+  const m = /^#view=([^/]+)\/(.+)$/.exec(decodeURIComponent(location.hash));
+  if (m) open(m[1], m[2]);
   window.gallery = { open: open, close: close, state: state };
 })();
 "#;

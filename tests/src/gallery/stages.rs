@@ -79,10 +79,12 @@ pub struct StageRow {
     pub notes: fn(&Scene) -> Vec<String>,
     /// Renders a scene with it.
     pub render: RenderFn,
+    /// The path of its `Stage` type, e.g. `a6_refract::A6Refract`.
+    pub stage_type: fn() -> &'static str,
 }
 
 const fn row<S: Stage>(about: About, render: RenderFn) -> StageRow {
-    StageRow { about, ignores: S::IGNORES, notes: notes::<S>, render }
+    StageRow { about, ignores: S::IGNORES, notes: notes::<S>, render, stage_type: std::any::type_name::<S> }
 }
 
 /// The stages, in order. **Edit a stage's row to change how the gallery renders it.**
@@ -210,6 +212,14 @@ fn notes<S: Stage>(scene: &Scene) -> Vec<String> {
 }
 
 impl StageRow {
+    /// The crate whose `Stage` this row renders with when it is not the row's own
+    /// (a7 re-exports a6 until it is built): e.g. `Some("a6-refract")`.
+    #[must_use]
+    pub fn renders_as(&self) -> Option<String> {
+        let krate = (self.stage_type)().split("::").next().unwrap_or("").replace('_', "-");
+        (krate != self.about.krate).then_some(krate)
+    }
+
     /// The "ignoring …" lines this stage prints for `scene`, then its other notes.
     #[must_use]
     pub fn remarks(&self, scene: &Scene) -> (Vec<String>, Vec<String>) {
