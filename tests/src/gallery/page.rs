@@ -481,7 +481,7 @@ pub fn html(g: &Gallery, links: &Links, root: &Path) -> String {
     let _ = write!(
         s,
         r#"<p class="lead">Every scene rendered by every stage of the course's ray tracer, left to right as the assignments add to it: what each stage adds, what it costs, and how far it still is from the final picture. Click an image for the full view with the stage before it (a slider, or press <kbd>T</kbd> to toggle), its heat maps and its AOVs.</p>
-<p class="meta">{} scenes × {} stages at {} pixels wide (heights keep each scene's aspect ratio). <b>Error</b>: mean FLIP (perceptual, 0 = identical) and RMSE of linear RGB against each scene's <b>converged image</b>: {}. <b>Time</b>: the stage's render loop and, separately, its build (a3's BVH), on {} threads of a shared machine{}. <b>Rays</b>: camera · shadow · reflection · refraction. Heat maps are FLIP's (black = no visible difference, yellow = very different); <b>change</b> compares a stage with the one before it; AOVs are drawn in viridis (black = 0; cost and tree on a log scale) with one scale per scene.</p>
+<p class="meta">{} scenes × {} stages at {} pixels wide (heights keep each scene's aspect ratio). <b>Error</b>: mean FLIP (perceptual, 0 = identical) and RMSE of linear RGB against each scene's <b>converged image</b>: {}. <b>Time</b>: the stage's render loop and, separately, its build (a3's BVH), on {} threads{}. <b>Rays</b>: camera · shadow · reflection · refraction. Heat maps are FLIP's (black = no visible difference, yellow = very different); <b>change</b> compares a stage with the one before it; AOVs are drawn in viridis (black = 0; cost and tree on a log scale) with one scale per scene.</p>
 <p class="meta">Made by <code>{}</code> in {:.1} s ({} renders, {} from the cache), version {}, commit {}.</p>"#,
         g.scenes.len(),
         g.stages.len(),
@@ -896,7 +896,7 @@ mod tests {
         assert_eq!(fmt_ms(0.000_123_4), "0.123");
         assert_eq!(fmt_ms(0.001_234), "1.23");
         assert_eq!(fmt_ms(0.012_34), "12.3");
-        assert_eq!(fmt_ms(1.234_5), "1235");
+        assert_eq!(fmt_ms(1.234_6), "1235");
         assert_eq!(fmt_count(9999), "9999");
         assert_eq!(fmt_count(12_345), "12.3k");
         assert_eq!(fmt_count(123_456), "123k");
