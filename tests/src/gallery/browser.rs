@@ -227,6 +227,13 @@ impl Browser {
                 self.events.push(v);
             }
         }
+        // The blank page's own load event may be the one seen: wait for this page.
+        while self.eval("document.readyState === 'complete' && location.protocol !== 'about:'")? != json!(true) {
+            if Instant::now() > deadline {
+                return Err(format!("{url} did not finish loading within 60 s"));
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
         self.eval(
             "Promise.all([...document.images].map(i => i.complete ? 0 : new Promise(r => { i.addEventListener('load', r); i.addEventListener('error', r); }))).then(() => true)",
         )?;
@@ -359,10 +366,13 @@ fn connect(url: &str) -> Result<WebSocket<TcpStream>, String> {
     let rest = url.strip_prefix("ws://").ok_or_else(|| format!("not a ws:// address: {url}"))?;
     let host = rest.split('/').next().unwrap_or(rest);
     let stream = TcpStream::connect(host).map_err(|e| format!("cannot connect to {host}: {e}"))?;
-    stream.set_read_timeout(Some(Duration::from_millis(500))).map_err(|e| e.to_string())?;
+    // The handshake blocks (a busy machine may take seconds to answer it); afterwards
+    // reads time out every 500 ms so that waiting for an answer can give up.
+    stream.set_read_timeout(Some(Duration::from_secs(30))).map_err(|e| e.to_string())?;
     stream.set_nodelay(true).map_err(|e| e.to_string())?;
     let (mut socket, _) =
         tungstenite::client(url, stream).map_err(|e| format!("WebSocket handshake with {url}: {e}"))?;
+    socket.get_mut().set_read_timeout(Some(Duration::from_millis(500))).map_err(|e| e.to_string())?;
     // The page's messages (a screenshot is many megabytes of base64) may be large.
     let mut config = *socket.get_config();
     config.max_message_size = Some(512 << 20);
