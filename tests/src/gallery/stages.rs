@@ -2,13 +2,8 @@
 //! calls and settings ([`STAGES`]).
 //!
 //! Every row names its `Stage` type (whose `IGNORES` and `notes` give the page's
-//! "ignoring …" lines) and the call that renders with it. Switching a stage — e.g. a7
-//! from today's re-export of a6 to its own render with `a7_textures::Options` — is a
-//! change of that stage's row, one line:
-//!
-//! ```text
-//! row::<a7_textures::A7Textures>(A7, |s, aa, o| a7_textures::render(s, &a7_textures::Options { whitted: whitted(s, aa), ..Default::default() }, o)),
-//! ```
+//! "ignoring …" lines) and the call that renders with it: changing how the gallery
+//! renders a stage is a change of that stage's row.
 
 use a4_antialias::Sampling;
 use a4_antialias::adaptive::Adaptive;
@@ -99,7 +94,9 @@ pub const STAGES: [StageRow; 7] = [
     row::<a4_antialias::A4Antialias>(A4, |s, aa, o| a4_antialias::render(s, &antialias(aa), o)),
     row::<a5_shadows_reflect::A5ShadowsReflect>(A5, |s, aa, o| a5_shadows_reflect::render(s, &whitted(s, aa), o)),
     row::<a6_refract::A6Refract>(A6, |s, aa, o| a6_refract::render(s, &whitted(s, aa), o)),
-    row::<a7_textures::A6Refract>(A7, |s, aa, o| a7_textures::render(s, &whitted(s, aa), o)),
+    row::<a7_textures::A7Textures>(A7, |s, aa, o| {
+        a7_textures::render(s, &a7_textures::Options { whitted: whitted(s, aa), texture_filter: None }, o)
+    }),
 ];
 
 const A1: About = About {
@@ -154,8 +151,8 @@ const A7: About = About {
     id: "a7",
     krate: "a7-textures",
     title: "textures",
-    adds: "filtered 2D image textures and 3D solid (procedural) textures",
-    settings: "as a5",
+    adds: "filtered image textures (footprints from ray differentials) and 3D solid Perlin textures, bump maps",
+    settings: "as a5, textures filtered trilinearly (each texture's own filter where it names one)",
     explains: Explains::Tree,
 };
 
