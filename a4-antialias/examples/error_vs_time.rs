@@ -34,7 +34,7 @@ use std::path::{Path, PathBuf};
 use a4_antialias::Sampling;
 use a4_antialias::adaptive::Adaptive;
 use a4_antialias::samplers::SamplerKind;
-use bench::{Row, Series, sampler_name, uniform};
+use bench::{Row, Series, uniform, value_name};
 use clap::Parser;
 use common::image::Image;
 use common::render::{RenderOptions, RenderOutput};
@@ -107,7 +107,7 @@ fn run(args: &Args) -> Result<(), String> {
     let md = markdown(&results, args);
     bench::write(&args.out, "error-vs-time.csv", &csv)?;
     bench::write(&args.out, "error-vs-time.md", &md)?;
-    bench::plot(&results, &series(), &args.out.join("error-vs-time.png"))?;
+    bench::plot(&results, &series(), bench::Legend::BottomLeft, &args.out.join("error-vs-time.png"))?;
     println!("{md}");
     eprintln!("wrote {}/error-vs-time.{{csv,md,png}}", args.out.display());
     Ok(())
@@ -133,7 +133,7 @@ fn measure(name: &str, scene: &Scene, args: &Args) -> Result<Vec<Row>, String> {
     for kind in SamplerKind::ALL {
         for spp in SPP {
             if kind.check(spp).is_ok() {
-                configs.push((sampler_name(kind), format!("{spp} spp"), uniform(kind, spp)));
+                configs.push((value_name(kind), format!("{spp} spp"), uniform(kind, spp)));
             }
         }
     }
@@ -234,7 +234,7 @@ fn markdown(results: &[(&str, Vec<Row>)], args: &Args) -> String {
 
 /// The samplers' names, in [`SamplerKind::ALL`]'s order.
 fn sampler_names() -> Vec<String> {
-    SamplerKind::ALL.iter().map(|&k| sampler_name(k)).collect()
+    SamplerKind::ALL.iter().map(|&k| value_name(k)).collect()
 }
 
 /// The plotted series in legend order, with their colours.

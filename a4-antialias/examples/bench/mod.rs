@@ -54,10 +54,10 @@ pub fn uniform(kind: SamplerKind, spp: u32) -> Sampling {
     Sampling::Uniform(Supersampler { kind, spp, filter: Filter::new(FilterKind::Box), lens: false })
 }
 
-/// A sampler's name on the command line (`jittered`, `n-rooks`, …).
-pub fn sampler_name(kind: SamplerKind) -> String {
-    use clap::ValueEnum;
-    kind.to_possible_value().map_or_else(|| format!("{kind:?}"), |v| v.get_name().to_string())
+/// An option value's name on the command line: a sampler's (`jittered`,
+/// `n-rooks`, …), a texture filter's (`trilinear`, …).
+pub fn value_name<V: clap::ValueEnum + std::fmt::Debug>(value: V) -> String {
+    value.to_possible_value().map_or_else(|| format!("{value:?}"), |v| v.get_name().to_string())
 }
 
 /// The reference, cached as EXR at `path` (it is the slow part): read from there
@@ -257,17 +257,29 @@ const PANEL: (u32, u32) = (720, 480);
 /// Series whose names contain `adaptive` get larger markers.
 pub type Series = (String, RGBColor);
 
+/// Where a panel's legend goes: where no configuration is (fast *and* accurate,
+/// bottom left, for samplers that converge; slow *and* inaccurate, top right, for
+/// many series that level off).
+#[derive(Clone, Copy, PartialEq, Eq)]
+#[allow(dead_code, reason = "each benchmark that includes this module names one corner")]
+pub enum Legend {
+    /// Bottom left of each panel.
+    BottomLeft,
+    /// Top right of each panel.
+    TopRight,
+}
+
 /// Writes the PNG at `path`: RMSE (top row) and FLIP (bottom row) against time,
 /// log–log, one column a scene, one polyline a series, the Pareto frontier in black.
-pub fn plot(results: &[(&str, Vec<Row>)], series: &[Series], path: &Path) -> Result<(), String> {
+pub fn plot(results: &[(&str, Vec<Row>)], series: &[Series], legend: Legend, path: &Path) -> Result<(), String> {
     let (w, h) = (PANEL.0 * results.len().max(1) as u32, PANEL.1 * 2);
     let mut buffer = vec![255u8; (w * h * 3) as usize];
     {
         let root = BitMapBackend::with_buffer(&mut buffer, (w, h)).into_drawing_area();
         let columns = root.split_evenly((2, results.len().max(1)));
         for (c, (scene, rows)) in results.iter().enumerate() {
-            panel(&columns[c], scene, "RMSE", rows, series, |r| r.rmse)?;
-            panel(&columns[results.len() + c], scene, "FLIP", rows, series, |r| f64::from(r.flip))?;
+            panel(&columns[c], (scene, "RMSE"), rows, series, legend, |r| r.rmse)?;
+            panel(&columns[results.len() + c], (scene, "FLIP"), rows, series, legend, |r| f64::from(r.flip))?;
         }
         root.present().map_err(|e| e.to_string())?;
     }
@@ -299,10 +311,10 @@ type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
 
 fn panel(
     area: &Area<'_>,
-    scene: &str,
-    metric: &str,
+    (scene, metric): (&str, &str),
     rows: &[Row],
     series: &[Series],
+    legend: Legend,
     error: impl Fn(&Row) -> f64,
 ) -> Result<(), String> {
     // A configuration identical to the reference has error 0, which a log axis cannot show.
@@ -373,9 +385,14 @@ fn panel(
     let (_, bottom) = px(&chart, (t0, e0));
     text(area, "render time (s), log", (PANEL.0 as i32 / 2 - 80, bottom + 24), 1, &axis);
     text(area, &format!("{metric}, log"), (8, 36), 1, &axis);
-    // The legend goes bottom left: fast *and* accurate is where no configuration is.
     let (left, bottom) = px(&chart, (t0, e0));
-    let (x, top) = (left + 10, bottom - 14 * (series.len() as i32 + 1) - 6);
+    let (right, top) = px(&chart, (t1, e1));
+    let (x, top) = match legend {
+        Legend::BottomLeft => (left + 10, bottom - 14 * (series.len() as i32 + 1) - 6),
+        Legend::TopRight => {
+            (right - 10 - 16 - 8 * series.iter().map(|(n, _)| n.len() as i32).max().unwrap_or(0), top + 8)
+        }
+    };
     for (n, (name, colour)) in series.iter().enumerate() {
         let y = top + 14 * n as i32;
         area.draw(&Rectangle::new([(x, y), (x + 10, y + 8)], colour.filled())).map_err(|e| e.to_string())?;
