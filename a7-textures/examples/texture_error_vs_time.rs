@@ -313,6 +313,12 @@ fn markdown(measured: &[Measured], results: &[(&str, Vec<Row>)], skipped: &[Stri
          here, whose skies and, in the course scene, untextured and shaded parts dilute the ratios):\n"
     );
     s.push_str(&benefit(results));
+    s.push_str(
+        "\nWith one *jittered* sample the filters gain less than with the centre sample: each lookup's footprint \
+         is centred on its sample, anywhere up to half a pixel from the centre of the pixel's box that the \
+         reference integrates over, and the edges of geometry (the horizon line, the objects' outlines) are \
+         point-sampled either way.\n",
+    );
     let _ = writeln!(
         s,
         "\n![RMSE (top) and FLIP (bottom) against time, log–log](texture-error-vs-time.png)\n\n\
