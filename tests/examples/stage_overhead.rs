@@ -1,6 +1,9 @@
 //! What a stage costs on a scene that uses none of its features (DESIGN §7: "a later
 //! stage renders a scene that uses none of its features in the same time as the
 //! stage that precedes it", ≤ 1.03×), and what the features cost where they are used.
+//! a6 → a7 is raced twice: on the default scene, which has no textures (a7 must take
+//! a6's time and give a6's image), and, for information, on `scenes/whitted-1980.toml`,
+//! whose checkerboard is a texture (a6 sees it plain; a7 filters it, trilinear).
 //!
 //! Each pair of stages renders the same scene alternately (interleaved, so that a
 //! noisy machine slows both alike), one thread, `--runs` times each; the table gives
@@ -33,6 +36,9 @@ fn a5(scene: &Scene) -> RenderOutput {
 }
 fn a6(scene: &Scene) -> RenderOutput {
     a6_refract::render(scene, &Options::for_scene(scene), &one_thread()).expect("a6").output
+}
+fn a7(scene: &Scene) -> RenderOutput {
+    a7_textures::render(scene, &a7_textures::Options::for_scene(scene), &one_thread()).expect("a7").output
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -78,15 +84,25 @@ fn main() -> Result<(), String> {
     let mut opaque = default.clone();
     opaque.materials.iter_mut().for_each(|m| m.kt = Rgb::ZERO);
 
+    // Textured (a checker floor to read from): what a7's lookups and differentials cost.
+    let whitted_path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes/whitted-1980.toml");
+    let mut whitted = scene::load(&whitted_path, &mut Vec::new()).map_err(|e| e.to_string())?;
+    (whitted.settings.width, whitted.settings.height) = size;
+
     println!("| stages | scene | earlier (s) | later (s) | later / earlier |");
     println!("|---|---|---|---|---|");
-    let pairs: [(&str, &str, &Scene, Render, Render); 2] = [
-        ("a4 → a5", "default, no lights or mirrors", &plain, a4, a5),
-        ("a5 → a6", "default, opaque (lights, mirrors)", &opaque, a5, a6),
+    // The stages, the scene, and whether the later stage must give the earlier one's image.
+    let pairs: [(&str, &str, &Scene, Render, Render, bool); 4] = [
+        ("a4 → a5", "default, no lights or mirrors", &plain, a4, a5, true),
+        ("a5 → a6", "default, opaque (lights, mirrors)", &opaque, a5, a6, true),
+        ("a6 → a7", "default (lights, mirrors, glass), untextured", &default, a6, a7, true),
+        ("a6 → a7", "whitted-1980, textured floor (for information)", &whitted, a6, a7, false),
     ];
-    for (stages, what, scene, earlier, later) in pairs {
+    for (stages, what, scene, earlier, later, same) in pairs {
         let ((te, oe), (tl, ol)) = race(scene, earlier, later, runs);
-        assert_eq!(oe.image.pixels(), ol.image.pixels(), "{stages}: the same image");
+        if same {
+            assert_eq!(oe.image.pixels(), ol.image.pixels(), "{stages}: the same image");
+        }
         println!("| {stages} | {what} | {te:.4} | {tl:.4} | {:.3} |", tl / te);
     }
 
