@@ -51,21 +51,9 @@ struct Args {
     /// Directory for the CSV, the markdown table, the plot and the cached references.
     #[arg(default_value = "target/error-vs-time")]
     out: PathBuf,
-    /// Image size (square) of every render.
-    #[arg(long, default_value_t = 128)]
-    size: u32,
-    /// Jittered samples per pixel of the reference (a square).
-    #[arg(long, default_value_t = 1024)]
-    reference_spp: u32,
-    /// Renders per configuration; the median time is reported.
-    #[arg(long, default_value_t = 3)]
-    runs: usize,
-    /// Render threads (default: all cores).
-    #[arg(long)]
-    threads: Option<usize>,
-    /// Only the scenes whose names contain this (e.g. `course`).
-    #[arg(long)]
-    only: Option<String>,
+    /// Size, reference, runs, threads, scenes.
+    #[command(flatten)]
+    flags: bench::Flags,
 }
 
 /// The samples-per-pixel counts of the uniform samplers.
@@ -75,41 +63,27 @@ const TOLERANCES: [f32; 6] = [0.2, 0.1, 0.05, 0.02, 0.01, 0.005];
 const LEVELS: [u32; 2] = [2, 3];
 
 fn main() -> std::process::ExitCode {
-    match run(&Args::parse()) {
-        Ok(()) => std::process::ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error_vs_time: {e}");
-            std::process::ExitCode::FAILURE
-        }
-    }
+    bench::main("error_vs_time", || run(&Args::parse()))
 }
 
 fn run(args: &Args) -> Result<(), String> {
-    if !(2..=4096).contains(&args.size) || args.runs == 0 {
-        return Err("--size must be in 2..=4096 and --runs at least 1".into());
-    }
-    SamplerKind::Jittered.check(args.reference_spp)?;
-    std::fs::create_dir_all(&args.out).map_err(|e| format!("cannot create {}: {e}", args.out.display()))?;
+    args.flags.check(&args.out)?;
     let scenes_dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes");
     let mut results = Vec::new();
     for name in ["a4-course", "a4-checker"] {
-        if args.only.as_ref().is_some_and(|o| !name.contains(o.as_str())) {
+        if !args.flags.wants(name) {
             continue;
         }
         let path = scenes_dir.join(format!("{name}.toml"));
         let mut scene = common::scene::load(&path, &mut Vec::new()).map_err(|e| e.to_string())?;
-        scene.settings.width = args.size;
-        scene.settings.height = args.size;
+        scene.settings.width = args.flags.size;
+        scene.settings.height = args.flags.size;
         let rows = measure(name, &scene, args)?;
         results.push((name, rows));
     }
     let csv = bench::csv(&results, &[]);
     let md = markdown(&results, args);
-    bench::write(&args.out, "error-vs-time.csv", &csv)?;
-    bench::write(&args.out, "error-vs-time.md", &md)?;
-    bench::plot(&results, &series(), bench::Legend::BottomLeft, &args.out.join("error-vs-time.png"))?;
-    println!("{md}");
-    eprintln!("wrote {}/error-vs-time.{{csv,md,png}}", args.out.display());
+    bench::publish(&args.out, "error-vs-time", (&csv, &md), &results, &series(), bench::Legend::BottomLeft)?;
     Ok(())
 }
 
@@ -120,10 +94,10 @@ fn render(scene: &Scene, sampling: &Sampling, threads: Option<usize>) -> Result<
 
 /// The reference, cached as EXR in the output directory.
 fn reference(name: &str, scene: &Scene, args: &Args) -> Result<Image, String> {
-    let path = args.out.join(format!("reference-{name}-{}-{}spp.exr", args.size, args.reference_spp));
-    let what = format!("{} jittered spp at {1}×{1}", args.reference_spp, args.size);
+    let path = args.out.join(format!("reference-{name}-{}-{}spp.exr", args.flags.size, args.flags.reference_spp));
+    let what = format!("{} jittered spp at {1}×{1}", args.flags.reference_spp, args.flags.size);
     bench::cached_reference(&path, name, &what, || {
-        render(scene, &uniform(SamplerKind::Jittered, args.reference_spp), args.threads)
+        render(scene, &uniform(SamplerKind::Jittered, args.flags.reference_spp), args.flags.threads)
     })
 }
 
@@ -149,7 +123,9 @@ fn measure(name: &str, scene: &Scene, args: &Args) -> Result<Vec<Row>, String> {
     configs
         .into_iter()
         .map(|(series, setting, sampling)| {
-            bench::measure(name, series, setting, &sampling, args.runs, &reference, |s| render(scene, s, args.threads))
+            bench::measure(name, series, setting, &sampling, args.flags.runs, &reference, |s| {
+                render(scene, s, args.flags.threads)
+            })
         })
         .collect()
 }
@@ -208,10 +184,10 @@ fn markdown(results: &[(&str, Vec<Row>)], args: &Args) -> String {
          {0}×{0} pixels, box filter, reference {} jittered samples per pixel, time = median of {1} renders \
          (render loop only, BVH build excluded) on {} threads. RMSE is over linear RGB, FLIP the mean of \
          NVIDIA FLIP on the 8-bit sRGB images. Rows marked ★ are on the Pareto frontier of time against RMSE.\n",
-        args.size,
-        args.runs,
-        args.reference_spp,
-        args.threads.unwrap_or_else(rayon::current_num_threads)
+        args.flags.size,
+        args.flags.runs,
+        args.flags.reference_spp,
+        args.flags.threads()
     );
     let _ = writeln!(
         s,

@@ -57,21 +57,9 @@ struct Args {
     /// Directory for the CSV, the markdown table, the plot and the cached references.
     #[arg(default_value = "target/texture-error-vs-time")]
     out: PathBuf,
-    /// Image width of every render (the height keeps the scene's aspect).
-    #[arg(long, default_value_t = 128)]
-    size: u32,
-    /// Jittered samples per pixel of the reference (a square; a quarter of it must be one too).
-    #[arg(long, default_value_t = 1024)]
-    reference_spp: u32,
-    /// Renders per configuration; the median time is reported.
-    #[arg(long, default_value_t = 3)]
-    runs: usize,
-    /// Render threads (default: all cores).
-    #[arg(long)]
-    threads: Option<usize>,
-    /// Only the scenes whose names contain this (e.g. `horizon`).
-    #[arg(long)]
-    only: Option<String>,
+    /// Size, reference, runs, threads, scenes.
+    #[command(flatten)]
+    flags: bench::Flags,
 }
 
 /// The filters, in legend order.
@@ -98,27 +86,19 @@ struct Measured {
 }
 
 fn main() -> std::process::ExitCode {
-    match run(&Args::parse()) {
-        Ok(()) => std::process::ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("texture_error_vs_time: {e}");
-            std::process::ExitCode::FAILURE
-        }
-    }
+    bench::main("texture_error_vs_time", || run(&Args::parse()))
 }
 
 fn run(args: &Args) -> Result<(), String> {
-    if !(2..=4096).contains(&args.size) || args.runs == 0 {
-        return Err("--size must be in 2..=4096 and --runs at least 1".into());
-    }
-    SamplerKind::Jittered.check(args.reference_spp)?;
-    SamplerKind::Jittered.check(args.reference_spp / 4).map_err(|e| format!("a quarter of --reference-spp: {e}"))?;
-    std::fs::create_dir_all(&args.out).map_err(|e| format!("cannot create {}: {e}", args.out.display()))?;
+    args.flags.check(&args.out)?;
+    SamplerKind::Jittered
+        .check(args.flags.reference_spp / 4)
+        .map_err(|e| format!("a quarter of --reference-spp: {e}"))?;
     let scenes_dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes");
     let mut measured = Vec::new();
     let mut skipped = Vec::new();
     for name in ["a7-horizon", "a7-course"] {
-        if args.only.as_ref().is_some_and(|o| !name.contains(o.as_str())) {
+        if !args.flags.wants(name) {
             continue;
         }
         let path = scenes_dir.join(format!("{name}.toml"));
@@ -133,19 +113,15 @@ fn run(args: &Args) -> Result<(), String> {
             Err(e) => return Err(e.to_string()),
         };
         let (w, h) = (scene.settings.width, scene.settings.height);
-        scene.settings.width = args.size;
-        scene.settings.height = ((f64::from(args.size) * f64::from(h) / f64::from(w)).round() as u32).max(2);
+        scene.settings.width = args.flags.size;
+        scene.settings.height = ((f64::from(args.flags.size) * f64::from(h) / f64::from(w)).round() as u32).max(2);
         measured.push(measure(name, &scene, args)?);
     }
     let results: Vec<(&str, Vec<Row>)> = measured.iter_mut().map(|m| (m.name, std::mem::take(&mut m.rows))).collect();
     let filter_of = |r: &Row| r.series.split(' ').next().unwrap_or_default().to_string();
     let csv = bench::csv(&results, &[("filter", &filter_of)]);
     let md = markdown(&measured, &results, &skipped, args);
-    bench::write(&args.out, "texture-error-vs-time.csv", &csv)?;
-    bench::write(&args.out, "texture-error-vs-time.md", &md)?;
-    bench::plot(&results, &series(), bench::Legend::TopRight, &args.out.join("texture-error-vs-time.png"))?;
-    println!("{md}");
-    eprintln!("wrote {}/texture-error-vs-time.{{csv,md,png}}", args.out.display());
+    bench::publish(&args.out, "texture-error-vs-time", (&csv, &md), &results, &series(), bench::Legend::TopRight)?;
     Ok(())
 }
 
@@ -170,7 +146,7 @@ fn reference(name: &str, scene: &Scene, spp: u32, args: &Args) -> Result<(Image,
     let what = format!("{spp} jittered spp of the bilinear texture at {w}×{h}");
     let mut seconds = None;
     let image = bench::cached_reference(&path, name, &what, || {
-        let out = render(scene, TextureFilter::Bilinear, &uniform(SamplerKind::Jittered, spp), args.threads)?;
+        let out = render(scene, TextureFilter::Bilinear, &uniform(SamplerKind::Jittered, spp), args.flags.threads)?;
         seconds = Some(out.seconds);
         Ok(out)
     })?;
@@ -178,13 +154,13 @@ fn reference(name: &str, scene: &Scene, spp: u32, args: &Args) -> Result<(Image,
 }
 
 fn measure(name: &'static str, scene: &Scene, args: &Args) -> Result<Measured, String> {
-    let (quarter, _) = reference(name, scene, args.reference_spp / 4, args)?;
-    let (reference, reference_seconds) = reference(name, scene, args.reference_spp, args)?;
+    let (quarter, _) = reference(name, scene, args.flags.reference_spp / 4, args)?;
+    let (reference, reference_seconds) = reference(name, scene, args.flags.reference_spp, args)?;
     let reference_check = bench::rmse(&reference, &quarter);
     eprintln!(
         "{name}: RMSE between the {} and {}-spp references {reference_check:.5}",
-        args.reference_spp / 4,
-        args.reference_spp
+        args.flags.reference_spp / 4,
+        args.flags.reference_spp
     );
     let mut rows = Vec::new();
     for filter in FILTERS {
@@ -201,8 +177,8 @@ fn measure(name: &'static str, scene: &Scene, args: &Args) -> Result<Measured, S
             ));
         }
         for (series, setting, sampling) in configs {
-            rows.push(bench::measure(name, series, setting, &sampling, args.runs, &reference, |s| {
-                render(scene, filter, s, args.threads)
+            rows.push(bench::measure(name, series, setting, &sampling, args.flags.runs, &reference, |s| {
+                render(scene, filter, s, args.flags.threads)
             })?);
         }
     }
@@ -258,7 +234,7 @@ fn benefit(results: &[(&str, Vec<Row>)]) -> String {
 
 fn markdown(measured: &[Measured], results: &[(&str, Vec<Row>)], skipped: &[String], args: &Args) -> String {
     let mut s = String::from("# Run time against error for textures (a7-textures)\n\n");
-    let threads = args.threads.unwrap_or_else(rayon::current_num_threads);
+    let threads = args.flags.threads();
     let sizes: Vec<String> = measured.iter().map(|m| format!("{} {}×{}", m.name, m.width, m.height)).collect();
     let _ = writeln!(
         s,
@@ -270,8 +246,8 @@ fn markdown(measured: &[Measured], results: &[(&str, Vec<Row>)], skipped: &[Stri
          each pixel's centre (as in textures.md's prototype and the stage's filtering test), `F` jittered \
          sampling, `F adaptive L{MAX_LEVEL}` adaptive supersampling at max level {MAX_LEVEL}; each sample's \
          footprint is one pixel spacing at every level.\n",
-        args.size,
-        args.runs,
+        args.flags.size,
+        args.flags.runs,
         sizes.join(", ")
     );
     if !skipped.is_empty() {
@@ -288,9 +264,9 @@ fn markdown(measured: &[Measured], results: &[(&str, Vec<Row>)], skipped: &[Stri
          reference is compared with one of a quarter of the samples ({}): if the error falls as N^-1/2 the \
          reference's own RMSE is that figure over √5, at most; compare it with the smallest errors in the \
          tables.\n",
-        args.reference_spp,
-        (f64::from(args.reference_spp).sqrt()) as u32,
-        args.reference_spp / 4
+        args.flags.reference_spp,
+        (f64::from(args.flags.reference_spp).sqrt()) as u32,
+        args.flags.reference_spp / 4
     );
     s.push_str("| scene | reference RMSE against its quarter | ÷ √5 (the reference's own, at most) | reference time (s) | smallest RMSE in the table |\n");
     s.push_str("|---|---:|---:|---:|---:|\n");

@@ -16,6 +16,7 @@
 
 use std::fmt::Write as _;
 use std::path::Path;
+use std::process::ExitCode;
 
 use a4_antialias::Sampling;
 use a4_antialias::adaptive::Adaptive;
@@ -26,6 +27,59 @@ use common::image::Image;
 use common::render::RenderOutput;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+
+/// The flags every benchmark takes; each adds its output directory (and the
+/// `about` of its `--help`).
+#[derive(clap::Args)]
+pub struct Flags {
+    /// Image width of every render (a4's scenes are rendered square, a7's keep their aspect).
+    #[arg(long, default_value_t = 128)]
+    pub size: u32,
+    /// Jittered samples per pixel of the reference (a square).
+    #[arg(long, default_value_t = 1024)]
+    pub reference_spp: u32,
+    /// Renders per configuration; the median time is reported.
+    #[arg(long, default_value_t = 3)]
+    pub runs: usize,
+    /// Render threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Only the scenes whose names contain this (e.g. `course`).
+    #[arg(long)]
+    pub only: Option<String>,
+}
+
+impl Flags {
+    /// Checks the flags and makes the output directory `out`.
+    pub fn check(&self, out: &Path) -> Result<(), String> {
+        if !(2..=4096).contains(&self.size) || self.runs == 0 {
+            return Err("--size must be in 2..=4096 and --runs at least 1".into());
+        }
+        SamplerKind::Jittered.check(self.reference_spp)?;
+        std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))
+    }
+
+    /// Whether the scene `name` is to be measured (`--only`).
+    pub fn wants(&self, name: &str) -> bool {
+        self.only.as_ref().is_none_or(|o| name.contains(o.as_str()))
+    }
+
+    /// The threads the renders use.
+    pub fn threads(&self) -> usize {
+        self.threads.unwrap_or_else(rayon::current_num_threads)
+    }
+}
+
+/// A benchmark's `main`: runs it, and reports its error headed by its `name`.
+pub fn main(name: &str, run: impl FnOnce() -> Result<(), String>) -> ExitCode {
+    match run() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("{name}: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
 
 /// One measured configuration.
 pub struct Row {
@@ -242,10 +296,24 @@ pub fn table(rows: &[Row]) -> String {
     s
 }
 
-/// Writes `text` to `dir/file`.
-pub fn write(dir: &Path, file: &str, text: &str) -> Result<(), String> {
-    let path = dir.join(file);
-    std::fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
+/// Writes a benchmark's results into `out`: `STEM.csv`, `STEM.md` and the plot
+/// `STEM.png` (see [`plot`]); prints the markdown and says where they went.
+pub fn publish(
+    out: &Path,
+    stem: &str,
+    (csv, md): (&str, &str),
+    results: &[(&str, Vec<Row>)],
+    series: &[Series],
+    legend: Legend,
+) -> Result<(), String> {
+    for (ext, text) in [("csv", csv), ("md", md)] {
+        let path = out.join(format!("{stem}.{ext}"));
+        std::fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    }
+    plot(results, series, legend, &out.join(format!("{stem}.png")))?;
+    println!("{md}");
+    eprintln!("wrote {}/{stem}.{{csv,md,png}}", out.display());
+    Ok(())
 }
 
 // ---------------------------------------------------------------------------
