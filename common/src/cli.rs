@@ -132,6 +132,7 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
 #[must_use]
 pub fn main<S: Stage>(name: &str) -> ExitCode {
     let cli = Cli::<S::Flags>::parse();
+    exit_cleanly_on_interrupt(name);
     let result = match cli.command {
         Some(Command::Compare { reference, test, heatmap, grade }) => {
             run_compare(&reference, &test, heatmap.as_deref(), grade)
@@ -145,6 +146,20 @@ pub fn main<S: Stage>(name: &str) -> ExitCode {
             eprintln!("{name}: error: {message}");
             ExitCode::FAILURE
         }
+    }
+}
+
+/// On SIGINT or SIGTERM: remove the temporary file of a write in progress (an
+/// existing output stays as it was), say so, and exit with 130 (128 + SIGINT).
+fn exit_cleanly_on_interrupt(name: &str) {
+    let owned = name.to_string();
+    let installed = ctrlc::set_handler(move || {
+        crate::image::remove_unfinished_writes();
+        eprintln!("{owned}: interrupted; no half-written file is left");
+        std::process::exit(130);
+    });
+    if let Err(e) = installed {
+        eprintln!("{name}: warning: cannot catch interrupts ({e}); an interrupted write may leave a temporary file");
     }
 }
 

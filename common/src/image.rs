@@ -352,6 +352,24 @@ fn parent_dir(path: &Path) -> &Path {
     path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."))
 }
 
+/// The temporary files being written now, so that an interrupted process can remove
+/// them ([`remove_unfinished_writes`]).
+static UNFINISHED: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+fn unfinished() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    UNFINISHED.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+/// Removes every temporary file a write in progress has created: what a process
+/// interrupted by SIGINT or SIGTERM does before it exits (the CLI installs that
+/// handler), so that no half-written file is left behind and the existing output is
+/// untouched.
+pub fn remove_unfinished_writes() {
+    for tmp in unfinished().drain(..) {
+        let _ = fs::remove_file(tmp);
+    }
+}
+
 fn write_atomic_inner(path: &Path, bytes: &[u8]) -> io::Result<()> {
     // A per-process counter keeps two threads writing the same target apart.
     static COUNTER: AtomicU64 = AtomicU64::new(0);
@@ -361,6 +379,7 @@ fn write_atomic_inner(path: &Path, bytes: &[u8]) -> io::Result<()> {
     tmp_name.push(format!(".tmp-{}-{}", std::process::id(), COUNTER.fetch_add(1, Ordering::Relaxed)));
     let tmp = parent_dir(path).join(tmp_name);
 
+    unfinished().push(tmp.clone());
     let result = fs::File::create(&tmp)
         .and_then(|mut file| {
             file.write_all(bytes)?;
@@ -370,6 +389,7 @@ fn write_atomic_inner(path: &Path, bytes: &[u8]) -> io::Result<()> {
     if result.is_err() {
         let _ = fs::remove_file(&tmp); // best effort; it may never have been created
     }
+    unfinished().retain(|t| t != &tmp);
     result
 }
 
