@@ -31,7 +31,7 @@
 //! surface's material: its light is scaled by exp(−σ·d), d the length travelled.
 
 use a5_shadows_reflect::light_samples::LightPoint;
-use a5_shadows_reflect::mirror::{Mirrors, material_shading, mirror_ray};
+use a5_shadows_reflect::mirror::{Mirrors, mirror_ray};
 use a5_shadows_reflect::spawn::spawn_ray;
 use a5_shadows_reflect::whitted::{Optics, Scattering, Secondary, Shading};
 use common::color::Rgb;
@@ -76,15 +76,19 @@ pub fn relative_ior(m: &Material, hit: &Hit) -> f32 {
     if hit.front_face { eta } else { 1.0 / eta }
 }
 
+/// What a6 changes is transmittance, scatter and along; the camera's rays and the
+/// surfaces' shading are a5's.
 impl Optics for Glass {
     type Footprint = ();
 
     #[inline]
-    fn camera_footprint(&self, _ray: &Ray) {}
+    fn camera_footprint(&self, ray: &Ray) {
+        Mirrors.camera_footprint(ray);
+    }
 
     #[inline]
-    fn surface(&self, scene: &Scene, _ray: &Ray, hit: &Hit, _footprint: &()) -> Shading {
-        material_shading(scene, hit)
+    fn surface(&self, scene: &Scene, ray: &Ray, hit: &Hit, footprint: &()) -> Shading {
+        Mirrors.surface(scene, ray, hit, footprint)
     }
 
     #[inline]
