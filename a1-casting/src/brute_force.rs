@@ -27,6 +27,7 @@ impl<'s> BruteForce<'s> {
 
     /// The closest candidate with t < `t_max`; with `any`, the first one found.
     fn find(&self, ray: &Ray, t_max: f32, any: bool, stats: &mut RayStats) -> Option<PrimitiveHit> {
+        // assignment: begin the closest hit over all objects (with `any`: the first)
         let mut closest: Option<PrimitiveHit> = None;
         let mut t_max = t_max;
         for (index, object) in self.objects.iter().enumerate() {
@@ -93,6 +94,7 @@ impl<'s> BruteForce<'s> {
             }
         }
         closest
+        // assignment: end
     }
 }
 

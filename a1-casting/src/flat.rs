@@ -17,9 +17,11 @@ pub struct FlatColor;
 impl<A: Aggregate> Integrator<A> for FlatColor {
     #[inline]
     fn shade(&self, _ray: &Ray, hit: Option<&Hit>, _depth: u32, world: &World<'_, A>, _stats: &mut RayStats) -> Rgb {
+        // assignment: begin flat colour: C on a hit, B on a miss
         match hit {
             Some(h) => world.scene.materials[h.material as usize].color,
             None => world.scene.background,
         }
+        // assignment: end
     }
 }

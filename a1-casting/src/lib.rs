@@ -14,6 +14,15 @@
 //! normals come back by the inverse transpose.
 //!
 //! Start reading at [`pipeline`], which plugs these into the shared render loop.
+//!
+//! ## The handout
+//!
+//! The bodies that *are* this assignment are fenced by the comment lines
+//! `// assignment: begin …` and `// assignment: end` (the convention is
+//! `docs/handouts.md`'s). The student handout of this stage,
+//! `cargo run --release -p tests --bin handout -- --stage a1 --out DIR`, replaces
+//! each fenced body by `todo!("…")` and keeps the signatures and doc comments:
+//! [`sphere::Sphere::roots`], [`triangle::intersect`], `BruteForce::find` ([`brute_force`]), `FlatColor::shade` ([`flat`]).
 
 pub mod brute_force;
 pub mod cone;
@@ -27,6 +36,7 @@ use common::cli::{NoFlags, Stage, StageOutput};
 use common::render::{Pipeline, PixelCenter, RenderOptions, RenderOutput, World};
 use common::scene::Scene;
 use common::scene::summary::Feature;
+use common::suite::{Grading, SuiteEntry};
 
 use crate::brute_force::BruteForce;
 use crate::flat::FlatColor;
@@ -60,8 +70,49 @@ pub struct A1Casting;
 impl Stage for A1Casting {
     type Flags = NoFlags;
     const IGNORES: &'static [Feature] = &Feature::ALL;
+    const SUITE: &'static [SuiteEntry] = &[
+        SuiteEntry {
+            name: "a1_course",
+            scene: "scenes/a1-course.toml",
+            size: (128, 128),
+            flags: "",
+            grading: Grading::Exact,
+        },
+        SuiteEntry { name: "default", scene: "<default>", size: (160, 120), flags: "", grading: Grading::Exact },
+        SuiteEntry {
+            name: "spd_tetra_s3",
+            scene: "@shared/spd/tetra_s3.nff",
+            size: (96, 96),
+            flags: "",
+            grading: Grading::Exact,
+        },
+        SuiteEntry {
+            name: "spd_rings_s1",
+            scene: "@shared/spd/rings_s1.nff",
+            size: (96, 96),
+            flags: "",
+            grading: Grading::Exact,
+        },
+        SuiteEntry {
+            name: "spd_mount_s3",
+            scene: "@shared/spd/mount_s3.nff",
+            size: (96, 96),
+            flags: "",
+            grading: Grading::Exact,
+        },
+    ];
 
     fn render(scene: &Scene, _flags: &NoFlags, opts: &RenderOptions) -> Result<StageOutput, String> {
         Ok(StageOutput { output: render(scene, opts)?, seconds_build: 0.0 })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_suite_is_well_formed() {
+        common::cli::check_suite::<A1Casting>().unwrap();
     }
 }

@@ -99,6 +99,7 @@ impl Sphere {
     #[inline]
     #[must_use]
     pub fn roots(&self, ray: &Ray) -> Option<(f32, f32)> {
+        // assignment: begin ray/sphere intersection: both roots, ordered, without catastrophic cancellation
         let f = ray.origin - self.center;
         let d = ray.dir;
         let a = d.dot(d);
@@ -129,6 +130,7 @@ impl Sphere {
             (c / q, q / a)
         };
         Some(if t0 <= t1 { (t0, t1) } else { (t1, t0) })
+        // assignment: end
     }
 
     /// The surface point of the hit at parameter `t`: reprojected onto the sphere

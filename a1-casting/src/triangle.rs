@@ -117,6 +117,7 @@ pub struct TriangleHit {
 #[inline(always)]
 #[must_use]
 pub fn intersect(p: [Vec3; 3], ray: &TriangleRay, t_max: f32) -> Option<TriangleHit> {
+    // assignment: begin watertight ray/triangle intersection
     // Vertices relative to the origin, permuted and sheared.
     let (a, b, c) = (p[0] - ray.origin, p[1] - ray.origin, p[2] - ray.origin);
     let (ax, ay) = (a.dot(ray.mx), a.dot(ray.my));
@@ -187,6 +188,7 @@ pub fn intersect(p: [Vec3; 3], ray: &TriangleRay, t_max: f32) -> Option<Triangle
         return None;
     }
     Some(hit)
+    // assignment: end
 }
 
 /// The candidate hit of [`intersect`] recomputed in `f64` (same frame, same

@@ -15,6 +15,7 @@ use common::image::Image;
 /// If `k` is 0 or does not divide both sides (the caller rendered the wrong size).
 #[must_use]
 pub fn downsample(image: &Image, k: u32) -> Image {
+    // assignment: begin the K × K pixel average
     assert!(
         k > 0 && image.width() % k == 0 && image.height() % k == 0,
         "{}×{} is not a multiple of {k}",
@@ -36,4 +37,5 @@ pub fn downsample(image: &Image, k: u32) -> Image {
         }
     }
     out
+    // assignment: end
 }

@@ -10,6 +10,15 @@
 //!
 //! Intersection is a1's, unchanged: [`pipeline`] is a1's pipeline with the
 //! integrator swapped.
+//!
+//! ## The handout
+//!
+//! The bodies that *are* this assignment are fenced by the comment lines
+//! `// assignment: begin …` and `// assignment: end` (the convention is
+//! `docs/handouts.md`'s). The student handout of this stage,
+//! `cargo run --release -p tests --bin handout -- --stage a2 --out DIR`, replaces
+//! each fenced body by `todo!("…")` and keeps the signatures and doc comments:
+//! [`phong::ambient`], [`phong::direct`], [`light::point`], [`normals::vertex_normals`], [`downsample::downsample`].
 
 pub mod downsample;
 pub mod light;
@@ -20,9 +29,10 @@ use std::borrow::Cow;
 
 use a1_casting::brute_force::BruteForce;
 use common::cli::{Stage, StageOutput};
-use common::render::{Pipeline, PixelCenter, RenderOptions, RenderOutput};
+use common::render::{Pipeline, PixelCenter, Region, RenderOptions, RenderOutput};
 use common::scene::Scene;
 use common::scene::summary::Feature;
+use common::suite::{Grading, SuiteEntry};
 
 use crate::phong::Phong;
 
@@ -42,8 +52,9 @@ pub fn pipeline(scene: &Scene) -> Result<Pipeline<'_, BruteForce<'_>, PixelCente
 /// # Errors
 /// As [`pipeline`], or if the render threads cannot start.
 pub fn render(scene: &Scene, downsample: u32, opts: &RenderOptions) -> Result<RenderOutput, String> {
+    let opts = prepare_options(scene, opts, downsample)?;
     let scene = prepare(scene, downsample);
-    let mut out = pipeline(&scene)?.render(opts)?;
+    let mut out = pipeline(&scene)?.render(&opts)?;
     finish(&mut out, downsample);
     Ok(out)
 }
@@ -62,10 +73,29 @@ pub fn prepare(scene: &Scene, downsample: u32) -> Cow<'_, Scene> {
     scene
 }
 
+/// The render options for a [`prepare`]d scene: a `--region` of the output image
+/// becomes the same region of the `downsample`× larger render (checked against
+/// `scene`'s own size first, so that the message speaks of the output image).
+///
+/// # Errors
+/// When the region does not lie inside the image.
+pub fn prepare_options(scene: &Scene, opts: &RenderOptions, downsample: u32) -> Result<RenderOptions, String> {
+    let mut opts = opts.clone();
+    if let Some(region) = &mut opts.region {
+        region.check(scene.settings.width, scene.settings.height)?;
+        *region = region.scaled(downsample);
+    }
+    Ok(opts)
+}
+
 /// Averages a render of a [`prepare`]d scene back down by `downsample`.
 pub fn finish(out: &mut RenderOutput, downsample: u32) {
     if downsample > 1 {
         out.image = downsample::downsample(&out.image, downsample);
+        let r = out.region;
+        out.region =
+            Region { x0: r.x0 / downsample, y0: r.y0 / downsample, x1: r.x1 / downsample, y1: r.y1 / downsample };
+        out.frame = (out.frame.0 / downsample, out.frame.1 / downsample);
     }
 }
 
@@ -85,6 +115,72 @@ impl Stage for A2Shading {
     type Flags = ShadingFlags;
     const IGNORES: &'static [Feature] =
         &[Feature::ThinLens, Feature::AreaLights, Feature::Reflection, Feature::Refraction, Feature::Textures];
+    const SUITE: &'static [SuiteEntry] = &[
+        SuiteEntry { name: "default", scene: "<default>", size: (160, 120), flags: "", grading: Grading::Exact },
+        SuiteEntry {
+            name: "a2_course",
+            scene: "scenes/a2-course.toml",
+            size: (128, 128),
+            flags: "",
+            grading: Grading::Exact,
+        },
+        SuiteEntry {
+            name: "a2_course_downsample2",
+            scene: "scenes/a2-course.toml",
+            size: (128, 128),
+            flags: "--downsample 2",
+            grading: Grading::Exact,
+        },
+        SuiteEntry {
+            name: "cornell_box",
+            scene: "scenes/cornell-box.toml",
+            size: (128, 128),
+            flags: "",
+            grading: Grading::Exact,
+        },
+        SuiteEntry {
+            name: "bunny200_smooth",
+            scene: "scenes/a2-bunny.toml",
+            size: (96, 96),
+            flags: "",
+            grading: Grading::Exact,
+        },
+        SuiteEntry {
+            name: "spd_tetra_s3",
+            scene: "@shared/spd/tetra_s3.nff",
+            size: (96, 96),
+            flags: "",
+            grading: Grading::Exact,
+        },
+        SuiteEntry {
+            name: "spd_rings_s1",
+            scene: "@shared/spd/rings_s1.nff",
+            size: (96, 96),
+            flags: "",
+            grading: Grading::Exact,
+        },
+        SuiteEntry {
+            name: "spd_mount_s3",
+            scene: "@shared/spd/mount_s3.nff",
+            size: (96, 96),
+            flags: "",
+            grading: Grading::Exact,
+        },
+        SuiteEntry {
+            name: "teapot_smf",
+            scene: "@shared/smf/teapot.smf",
+            size: (96, 96),
+            flags: "",
+            grading: Grading::Exact,
+        },
+        SuiteEntry {
+            name: "spot_obj",
+            scene: "@shared/obj/spot/spot_triangulated.obj",
+            size: (96, 96),
+            flags: "",
+            grading: Grading::Exact,
+        },
+    ];
 
     fn notes(scene: &Scene, _flags: &ShadingFlags) -> Vec<String> {
         if scene.lights.is_empty() {
@@ -96,5 +192,15 @@ impl Stage for A2Shading {
 
     fn render(scene: &Scene, flags: &ShadingFlags, opts: &RenderOptions) -> Result<StageOutput, String> {
         Ok(StageOutput { output: render(scene, flags.downsample, opts)?, seconds_build: 0.0 })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_suite_is_well_formed() {
+        common::cli::check_suite::<A2Shading>().unwrap();
     }
 }

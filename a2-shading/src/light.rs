@@ -50,6 +50,7 @@ pub fn sample(light: &Light, p: Vec3) -> Option<LightSample> {
 /// E = colour / (c0 + c1·d + c2·d²); `None` where the direction is undefined.
 #[must_use]
 pub fn point(position: Vec3, color: Rgb, attenuation: Vec3, p: Vec3) -> Option<LightSample> {
+    // assignment: begin a point light: direction, distance and attenuated colour
     let to_light = position - p;
     // Scale by the largest component before squaring, so a light beyond √f32::MAX
     // (≈ 1.8e19) away still has a finite length and a unit direction.
@@ -65,6 +66,7 @@ pub fn point(position: Vec3, color: Rgb, attenuation: Vec3, p: Vec3) -> Option<L
     let term = |c: f32, d: f32| if c == 0.0 { 0.0 } else { c * d };
     let falloff = attenuation.x + term(attenuation.y, distance) + term(attenuation.z, distance * distance);
     Some(LightSample { direction: scaled / length, distance, irradiance: color / falloff })
+    // assignment: end
 }
 
 #[cfg(test)]

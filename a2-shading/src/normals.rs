@@ -19,6 +19,7 @@ use common::scene::{Mesh, NormalMode, Scene, Shape};
 /// cancel) gets a zero normal, which the hit code replaces by the face normal.
 #[must_use]
 pub fn vertex_normals(mesh: &Mesh) -> Vec<Vec3> {
+    // assignment: begin area-weighted vertex normals
     let mut normals = vec![Vec3::ZERO; mesh.positions.len()];
     for t in &mesh.triangles {
         let [a, b, c] = t.map(|i| mesh.positions[i as usize]);
@@ -28,6 +29,7 @@ pub fn vertex_normals(mesh: &Mesh) -> Vec<Vec3> {
         }
     }
     normals.iter().map(|n| n.normalize_or_zero()).collect()
+    // assignment: end
 }
 
 /// `scene` with vertex normals computed for every mesh that is `Smooth` but has

@@ -54,7 +54,9 @@ impl Coefficients {
 #[inline]
 #[must_use]
 pub fn ambient(scene: &Scene, c: &Coefficients) -> Rgb {
+    // assignment: begin the ambient term ka·Ia⊙C
     c.ka * scene.ambient * c.color
+    // assignment: end
 }
 
 /// One light sample's term E ⊙ (kd·C·(N·L) + ks·Cs·max(0, R·V)^n) at a point with unit
@@ -63,6 +65,7 @@ pub fn ambient(scene: &Scene, c: &Coefficients) -> Rgb {
 #[inline]
 #[must_use]
 pub fn direct(c: &Coefficients, n: Vec3, wo: Vec3, s: &LightSample) -> Option<Rgb> {
+    // assignment: begin one light's diffuse and specular Phong term
     let n_dot_l = n.dot(s.direction);
     if n_dot_l <= 0.0 {
         return None;
@@ -71,6 +74,7 @@ pub fn direct(c: &Coefficients, n: Vec3, wo: Vec3, s: &LightSample) -> Option<Rg
     let r = 2.0 * n_dot_l * n - s.direction;
     let specular = c.ks * r.dot(wo).max(0.0).powf(c.shininess) * c.specular_color;
     Some(s.irradiance * (diffuse + specular))
+    // assignment: end
 }
 
 /// The local colour at `hit` seen from direction `wo` (unit, from the surface towards

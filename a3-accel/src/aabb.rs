@@ -145,6 +145,7 @@ impl Aabb {
     #[inline]
     #[must_use]
     pub fn hit(&self, ray: &SlabRay, t_max: f32) -> Option<f32> {
+        // assignment: begin the robust ray/box slab test
         let mut t_enter = 0.0f32;
         let mut t_exit = t_max;
         for axis in 0..3 {
@@ -155,6 +156,7 @@ impl Aabb {
             t_exit = min_keep(t_far, t_exit);
         }
         (t_enter <= t_exit).then_some(t_enter)
+        // assignment: end
     }
 }
 

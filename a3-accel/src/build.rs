@@ -214,6 +214,7 @@ fn bin_of(c: Vec3, centroids: &Aabb, axis: usize) -> usize {
 
 /// Evaluates the SAH at the `BINS − 1` planes of each axis whose centroids spread.
 fn best_sah_split(items: &[Item], bounds: &Aabb, centroids: &Aabb) -> Option<Split> {
+    // assignment: begin the binned surface-area-heuristic split
     let parent_area = bounds.surface_area();
     let mut best: Option<Split> = None;
     for axis in 0..3 {
@@ -259,6 +260,7 @@ fn best_sah_split(items: &[Item], bounds: &Aabb, centroids: &Aabb) -> Option<Spl
         }
     }
     best
+    // assignment: end
 }
 
 /// Splits at the median centroid along the widest axis of the centroid bounds.

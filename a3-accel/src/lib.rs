@@ -13,6 +13,15 @@
 //! Shading is a2's, unchanged: [`pipeline`] is a2's pipeline with the brute-force
 //! aggregate swapped for the BVH. `--accel none` renders with a1's brute force, and
 //! the two give the same image, pixel for pixel, for any `--leaf-size`.
+//!
+//! ## The handout
+//!
+//! The bodies that *are* this assignment are fenced by the comment lines
+//! `// assignment: begin …` and `// assignment: end` (the convention is
+//! `docs/handouts.md`'s). The student handout of this stage,
+//! `cargo run --release -p tests --bin handout -- --stage a3 --out DIR`, replaces
+//! each fenced body by `todo!("…")` and keeps the signatures and doc comments:
+//! [`aabb::Aabb::hit`], the binned SAH split in [`build`].
 
 pub mod aabb;
 pub mod build;
@@ -32,6 +41,7 @@ use common::cli::{Stage, StageOutput};
 use common::render::{Pipeline, PixelCenter, RenderOptions};
 use common::scene::Scene;
 use common::scene::summary::Feature;
+use common::suite::{Grading, SuiteEntry};
 
 pub use crate::bvh::{Bvh, BvhOptions};
 
@@ -83,11 +93,12 @@ pub fn render(
     if accel.kind == AccelKind::None {
         return Ok(StageOutput { output: a2_shading::render(scene, downsample, opts)?, seconds_build: 0.0 });
     }
+    let opts = a2_shading::prepare_options(scene, opts, downsample)?;
     let scene = a2_shading::prepare(scene, downsample);
     let start = Instant::now();
     let pipeline = pipeline(&scene, &accel.bvh)?;
     let seconds_build = start.elapsed().as_secs_f64();
-    let mut output = pipeline.render(opts)?;
+    let mut output = pipeline.render(&opts)?;
     a2_shading::finish(&mut output, downsample);
     Ok(StageOutput { output, seconds_build })
 }
@@ -126,6 +137,51 @@ pub struct A3Accel;
 impl Stage for A3Accel {
     type Flags = AccelFlags;
     const IGNORES: &'static [Feature] = a2_shading::A2Shading::IGNORES;
+    const SUITE: &'static [SuiteEntry] = &[
+        SuiteEntry {
+            name: "a2_course_bvh",
+            scene: "scenes/a2-course.toml",
+            size: (128, 128),
+            flags: "",
+            grading: Grading::Exact,
+        },
+        SuiteEntry {
+            name: "a2_course_brute_force",
+            scene: "scenes/a2-course.toml",
+            size: (128, 128),
+            flags: "--accel none",
+            grading: Grading::Exact,
+        },
+        SuiteEntry {
+            name: "a2_course_leaf1",
+            scene: "scenes/a2-course.toml",
+            size: (128, 128),
+            flags: "--leaf-size 1",
+            grading: Grading::Exact,
+        },
+        SuiteEntry {
+            name: "a2_course_downsample2",
+            scene: "scenes/a2-course.toml",
+            size: (128, 128),
+            flags: "--downsample 2",
+            grading: Grading::Exact,
+        },
+        SuiteEntry {
+            name: "cornell_box",
+            scene: "scenes/cornell-box.toml",
+            size: (128, 128),
+            flags: "",
+            grading: Grading::Exact,
+        },
+        SuiteEntry { name: "default", scene: "<default>", size: (160, 120), flags: "", grading: Grading::Exact },
+        SuiteEntry {
+            name: "spd_mount_s3",
+            scene: "@shared/spd/mount_s3.nff",
+            size: (96, 96),
+            flags: "",
+            grading: Grading::Exact,
+        },
+    ];
 
     fn notes(scene: &Scene, flags: &AccelFlags) -> Vec<String> {
         a2_shading::A2Shading::notes(scene, &flags.shading)
@@ -144,5 +200,10 @@ mod tests {
     fn the_command_line_is_well_formed() {
         use clap::CommandFactory;
         common::cli::Cli::<AccelFlags>::command().debug_assert();
+    }
+
+    #[test]
+    fn the_suite_is_well_formed() {
+        common::cli::check_suite::<A3Accel>().unwrap();
     }
 }

@@ -18,6 +18,12 @@
 //! Two colours "differ" when some channel, clamped to [0, 1] (what a display shows),
 //! differs by more than the tolerance; a square splits when any two of its corners differ.
 //!
+//! A [`Region`] of the image (a tile) is sampled on the part of the grid its
+//! pixels cover, corners on its border included: every point is a pure function of
+//! its image-plane position and a pixel depends only on the points of its own
+//! square, so a tile's pixels are bit-identical to the full render's (the points on
+//! a border between two tiles are traced by both).
+//!
 //! With a thin-lens camera every image-plane point also gets a lens point, a hash
 //! of the point's own coordinates (so a shared point is still one ray, the same for
 //! any `max_level`); out-of-focus regions then look noisy to the corner test and
@@ -29,7 +35,7 @@ use rayon::prelude::*;
 use common::color::Rgb;
 use common::image::{Channel, Image};
 use common::math::Vec2;
-use common::render::{CameraSample, ImageSampler, SampledImage};
+use common::render::{CameraSample, ImageSampler, Region, SampledImage};
 use common::stats::RayStats;
 
 use crate::hash::{LENS, hash_all, unit_float};
@@ -85,13 +91,16 @@ fn differ(a: Rgb, b: Rgb, tolerance: f32) -> bool {
 impl Adaptive {
     /// Whether the square with corners at finest-grid (x, y) and side `s` splits.
     fn splits(&self, grid: &Grid, x: usize, y: usize, s: usize) -> bool {
+        // assignment: begin whether a square's corners differ by more than the tolerance
         let c = [grid.color(x, y), grid.color(x + s, y), grid.color(x, y + s), grid.color(x + s, y + s)];
         (0..4).any(|i| (i + 1..4).any(|j| differ(c[i], c[j], self.tolerance)))
+        // assignment: end
     }
 
     /// The colour of the square at finest-grid (x, y) with side `s`: its corners'
     /// mean, or its four halves' mean where it split (their centre is then known).
     fn square_color(&self, grid: &Grid, x: usize, y: usize, s: usize) -> Rgb {
+        // assignment: begin a square's colour: its corners' mean, or its halves' where it split
         let h = s / 2;
         if s > 1 && grid.traced[grid.index(x + h, y + h)] {
             (self.square_color(grid, x, y, h)
@@ -102,18 +111,29 @@ impl Adaptive {
         } else {
             (grid.color(x, y) + grid.color(x + s, y) + grid.color(x, y + s) + grid.color(x + s, y + s)) * 0.25
         }
+        // assignment: end
     }
 }
 
 impl ImageSampler for Adaptive {
-    fn render_image<T>(&self, width: u32, height: u32, trace: &T, progress: &ProgressBar) -> SampledImage
+    fn render_region<T>(
+        &self,
+        width: u32,
+        height: u32,
+        region: Region,
+        trace: &T,
+        progress: &ProgressBar,
+    ) -> SampledImage
     where
         T: Fn(CameraSample, &mut RayStats) -> Rgb + Sync,
     {
+        // assignment: begin adaptive supersampling with shared corners, level by level (a region of the image)
         let levels = self.max_level.min(MAX_LEVEL);
         let scale = 1usize << levels; // finest-grid steps per pixel
-        let (w, h) = (width as usize, height as usize);
+        let (w, h) = (region.width() as usize, region.height() as usize);
         let (gw, gh) = (w * scale + 1, h * scale + 1);
+        // The region's grid starts at this finest-grid point of the whole image.
+        let origin = (region.x0 as usize * scale, region.y0 as usize * scale);
         let n = gw * gh;
         let mut grid = Grid {
             width: gw,
@@ -132,7 +152,7 @@ impl ImageSampler for Adaptive {
         let mut stats = RayStats::default();
         progress.set_length(u64::from(levels + 1) * gh as u64);
         for level in 0..=levels {
-            stats += trace_wanted(&mut grid, &wanted, scale, trace, progress);
+            stats += trace_wanted(&mut grid, &wanted, scale, origin, trace, progress);
             if level == levels {
                 break;
             }
@@ -154,27 +174,35 @@ impl ImageSampler for Adaptive {
         }
         // Resolve each pixel from its squares, and count the points each pixel owns
         // (a point belongs to the pixel whose half-open square [j−½, j+½) holds it).
-        let mut image = Image::new(width, height);
+        let mut image = Image::new(region.width(), region.height());
         image.pixels_mut().par_chunks_mut(w).enumerate().for_each(|(k, row)| {
             for (j, px) in row.iter_mut().enumerate() {
                 *px = self.square_color(&grid, j * scale, k * scale, scale);
             }
         });
-        // Counted in integers, converted once: exact up to 2²⁴ per pixel.
+        // Counted in integers, converted once: exact up to 2²⁴ per pixel. In a region,
+        // the points on its right and bottom border belong to the pixels beyond it
+        // (as in the full image) and are not counted here.
         let (mut rays, mut work, mut secondary) = (vec![0u64; w * h], vec![0u64; w * h], vec![0u64; w * h]);
+        let owner = |local: usize, start: u32, size: u32| {
+            let global = ((start as usize * scale + local) / scale).min(size as usize - 1);
+            global.checked_sub(start as usize)
+        };
         for y in 0..gh {
             for x in 0..gw {
                 let point = y * gw + x;
-                if grid.traced[point] {
-                    let pixel = (y / scale).min(h - 1) * w + (x / scale).min(w - 1);
+                let (Some(px), Some(py)) = (owner(x, region.x0, width), owner(y, region.y0, height)) else { continue };
+                if grid.traced[point] && px < w && py < h {
+                    let pixel = py * w + px;
                     rays[pixel] += 1;
                     work[pixel] += u64::from(grid.work[point]);
                     secondary[pixel] += u64::from(grid.secondary[point]);
                 }
             }
         }
-        let channel =
-            |counts: Vec<u64>| Channel::from_pixels(width, height, counts.into_iter().map(|n| n as f32).collect());
+        let channel = |counts: Vec<u64>| {
+            Channel::from_pixels(region.width(), region.height(), counts.into_iter().map(|n| n as f32).collect())
+        };
         SampledImage {
             image,
             stats,
@@ -182,6 +210,7 @@ impl ImageSampler for Adaptive {
             work_per_pixel: channel(work),
             secondary_per_pixel: channel(secondary),
         }
+        // assignment: end
     }
 }
 
@@ -194,8 +223,16 @@ fn parent_split(grid: &Grid, x: usize, y: usize, side: usize) -> bool {
     grid.traced[grid.index(px + side, py + side)]
 }
 
-/// Traces every wanted point that is not yet known, rows in parallel.
-fn trace_wanted<T>(grid: &mut Grid, wanted: &[bool], scale: usize, trace: &T, progress: &ProgressBar) -> RayStats
+/// Traces every wanted point that is not yet known, rows in parallel. The grid's
+/// point (0, 0) is the whole image's finest-grid point `origin`.
+fn trace_wanted<T>(
+    grid: &mut Grid,
+    wanted: &[bool],
+    scale: usize,
+    origin: (usize, usize),
+    trace: &T,
+    progress: &ProgressBar,
+) -> RayStats
 where
     T: Fn(CameraSample, &mut RayStats) -> Rgb + Sync,
 {
@@ -214,8 +251,10 @@ where
             for x in 0..width {
                 if wanted[x] && !traced[x] {
                     let before = stats;
-                    // Finest-grid point (x, y) is image-plane point (x/scale − ½, y/scale − ½).
-                    colors[x] = trace(point_sample(x as f32 * step - 0.5, y as f32 * step - 0.5), &mut stats);
+                    // Finest-grid point (x, y) of the whole image is image-plane point
+                    // (x/scale − ½, y/scale − ½).
+                    let (gx, gy) = (origin.0 + x, origin.1 + y);
+                    colors[x] = trace(point_sample(gx as f32 * step - 0.5, gy as f32 * step - 0.5), &mut stats);
                     traced[x] = true;
                     work[x] = count(stats.work() - before.work());
                     secondary[x] = count(stats.secondary() - before.secondary());

@@ -53,6 +53,7 @@ impl Filter {
     }
 
     fn weight_1d(&self, x: f32) -> f32 {
+        // assignment: begin the reconstruction filters' 1-D weights
         let (x, r) = (x.abs(), self.radius);
         if x > r {
             return 0.0;
@@ -67,6 +68,7 @@ impl Filter {
             }
             FilterKind::Mitchell => mitchell(2.0 * x / r, 1.0 / 3.0, 1.0 / 3.0),
         }
+        // assignment: end
     }
 }
 

@@ -15,6 +15,15 @@
 //! Intersection (a3's BVH) and shading (a2's Phong) are unchanged: [`render`] is
 //! a3's pipeline with the sampler swapped. One regular sample with the box filter
 //! is a3's image exactly.
+//!
+//! ## The handout
+//!
+//! The bodies that *are* this assignment are fenced by the comment lines
+//! `// assignment: begin …` and `// assignment: end` (the convention is
+//! `docs/handouts.md`'s). The student handout of this stage,
+//! `cargo run --release -p tests --bin handout -- --stage a4 --out DIR`, replaces
+//! each fenced body by `todo!("…")` and keeps the signatures and doc comments:
+//! [`samplers::SamplerKind::sample`], the filters' weights in [`filter`], `Supersampler::sample_pixel` ([`supersample`]), the adaptive sampler's split test, square colour and `render_region` ([`adaptive`]).
 
 pub mod adaptive;
 pub mod filter;
@@ -32,6 +41,7 @@ use common::cli::{Stage, StageOutput};
 use common::render::{Aggregate, Integrator, Pipeline, RenderOptions, RenderOutput};
 use common::scene::Scene;
 use common::scene::summary::Feature;
+use common::suite::{Grading, SuiteEntry};
 
 use crate::adaptive::Adaptive;
 use crate::filter::{Filter, FilterKind};
@@ -104,6 +114,7 @@ where
     F: FnOnce(&Scene, &Camera) -> I,
     I: for<'s> Integrator<BruteForce<'s>> + for<'s> Integrator<Bvh<'s>>,
 {
+    let opts = &a2_shading::prepare_options(scene, opts, options.downsample)?;
     let scene = a2_shading::prepare(scene, options.downsample);
     let start = Instant::now();
     let mut output = match options.accel.kind {
@@ -245,6 +256,43 @@ impl Stage for A4Antialias {
     type Flags = SamplingFlags;
     const IGNORES: &'static [Feature] =
         &[Feature::AreaLights, Feature::Reflection, Feature::Refraction, Feature::Textures];
+    const SUITE: &'static [SuiteEntry] = &[
+        SuiteEntry {
+            name: "a4_course_none",
+            scene: "scenes/a4-course.toml",
+            size: (128, 128),
+            flags: "",
+            grading: Grading::Exact,
+        },
+        SuiteEntry {
+            name: "a4_course_uniform2x2",
+            scene: "scenes/a4-course.toml",
+            size: (128, 128),
+            flags: "--spp 4 --sampler regular",
+            grading: Grading::Exact,
+        },
+        SuiteEntry {
+            name: "a4_course_adaptive",
+            scene: "scenes/a4-course.toml",
+            size: (128, 128),
+            flags: "--adaptive 0.05 --max-level 2",
+            grading: Grading::Converged { flags: "--spp 1024 --sampler jittered" },
+        },
+        SuiteEntry {
+            name: "a4_course_jittered16",
+            scene: "scenes/a4-course.toml",
+            size: (128, 128),
+            flags: "--spp 16 --sampler jittered",
+            grading: Grading::Converged { flags: "--spp 1024 --sampler jittered" },
+        },
+        SuiteEntry {
+            name: "a4_checker_adaptive",
+            scene: "scenes/a4-checker.toml",
+            size: (128, 128),
+            flags: "--adaptive 0.05 --max-level 2",
+            grading: Grading::Converged { flags: "--spp 1024 --sampler jittered" },
+        },
+    ];
 
     fn notes(scene: &Scene, flags: &SamplingFlags) -> Vec<String> {
         let mut notes = a3_accel::A3Accel::notes(scene, &flags.accel);
@@ -272,5 +320,10 @@ mod tests {
     fn the_command_line_is_well_formed() {
         use clap::CommandFactory;
         common::cli::Cli::<SamplingFlags>::command().debug_assert();
+    }
+
+    #[test]
+    fn the_suite_is_well_formed() {
+        common::cli::check_suite::<A4Antialias>().unwrap();
     }
 }

@@ -66,6 +66,7 @@ impl SamplerKind {
     /// `n` must pass [`SamplerKind::check`].
     #[must_use]
     pub fn sample(self, i: u32, n: u32, seed: u32) -> Vec2 {
+        // assignment: begin sample i of n in [0, 1)² for each sampler kind
         match self {
             SamplerKind::Regular => {
                 let m = square_root(n).unwrap_or(1);
@@ -90,6 +91,7 @@ impl SamplerKind {
             }
             SamplerKind::Sobol => sobol_owen(i, seed),
         }
+        // assignment: end
     }
 }
 

@@ -61,6 +61,7 @@ impl Supersampler {
 
 impl PixelSampler for Supersampler {
     fn sample_pixel<F: FnMut(CameraSample) -> Rgb>(&self, j: u32, k: u32, mut trace: F) -> Rgb {
+        // assignment: begin n filtered samples per pixel
         let (mut sum, mut weights) = (Rgb::ZERO, 0.0f32);
         for i in 0..self.spp {
             let d = self.offset(j, k, i);
@@ -75,5 +76,6 @@ impl PixelSampler for Supersampler {
             weights += w;
         }
         if weights == 0.0 { Rgb::ZERO } else { sum / weights }
+        // assignment: end
     }
 }

@@ -18,6 +18,15 @@
 //! Everything else is a4's, unchanged: [`render`] is a4's render (its BVH, samplers,
 //! adaptive supersampling, thin lens) with the integrator swapped for
 //! [`Whitted`]`<`[`Mirrors`]`>`.
+//!
+//! ## The handout
+//!
+//! The bodies that *are* this assignment are fenced by the comment lines
+//! `// assignment: begin …` and `// assignment: end` (the convention is
+//! `docs/handouts.md`'s). The student handout of this stage,
+//! `cargo run --release -p tests --bin handout -- --stage a5 --out DIR`, replaces
+//! each fenced body by `todo!("…")` and keeps the signatures and doc comments:
+//! [`shadow::blocked`], [`mirror::reflect`], [`RayTree::spawns_at`] and [`RayTree::traces`], the recursion's `radiance` and `local` in [`whitted`].
 
 pub mod light_samples;
 pub mod mirror;
@@ -32,6 +41,7 @@ use common::cli::{Stage, StageOutput};
 use common::render::RenderOptions;
 use common::scene::Scene;
 use common::scene::summary::Feature;
+use common::suite::{Grading, SuiteEntry};
 
 pub use crate::mirror::Mirrors;
 pub use crate::ray_tree::RayTree;
@@ -131,6 +141,37 @@ pub struct A5ShadowsReflect;
 impl Stage for A5ShadowsReflect {
     type Flags = WhittedFlags;
     const IGNORES: &'static [Feature] = &[Feature::Refraction, Feature::Textures];
+    const SUITE: &'static [SuiteEntry] = &[
+        SuiteEntry { name: "default", scene: "<default>", size: (160, 120), flags: "", grading: Grading::Exact },
+        SuiteEntry {
+            name: "a5_course_jittered16",
+            scene: "scenes/a5-course.toml",
+            size: (128, 128),
+            flags: "--spp 16 --sampler jittered",
+            grading: Grading::Converged { flags: "--spp 256 --sampler jittered" },
+        },
+        SuiteEntry {
+            name: "a5_course_adaptive",
+            scene: "scenes/a5-course.toml",
+            size: (128, 128),
+            flags: "--adaptive 0.05",
+            grading: Grading::Converged { flags: "--spp 256 --sampler jittered" },
+        },
+        SuiteEntry {
+            name: "spd_balls_s1",
+            scene: "@shared/spd/balls_s1.nff",
+            size: (128, 128),
+            flags: "",
+            grading: Grading::Exact,
+        },
+        SuiteEntry {
+            name: "spd_rings_s1",
+            scene: "@shared/spd/rings_s1.nff",
+            size: (128, 128),
+            flags: "",
+            grading: Grading::Exact,
+        },
+    ];
 
     fn notes(scene: &Scene, flags: &WhittedFlags) -> Vec<String> {
         let mut notes = a4_antialias::A4Antialias::notes(scene, &flags.sampling);
@@ -170,5 +211,10 @@ mod tests {
     fn the_command_line_is_well_formed() {
         use clap::CommandFactory;
         common::cli::Cli::<WhittedFlags>::command().debug_assert();
+    }
+
+    #[test]
+    fn the_suite_is_well_formed() {
+        common::cli::check_suite::<A5ShadowsReflect>().unwrap();
     }
 }

@@ -27,7 +27,9 @@ use crate::whitted::{Optics, Scattering, Secondary, Shading};
 #[inline]
 #[must_use]
 pub fn reflect(wo: Vec3, n: Vec3) -> Vec3 {
+    // assignment: begin the mirror direction
     2.0 * n.dot(wo) * n - wo
+    // assignment: end
 }
 
 /// The mirror ray of `ray` at `hit` about `normal`, weighted by `weight`.

@@ -60,15 +60,19 @@ impl RayTree {
     #[inline]
     #[must_use]
     pub fn spawns_at(&self, depth: u32) -> bool {
+        // assignment: begin whether a ray at this depth spawns children (max_depth)
         depth < self.max_depth
+        // assignment: end
     }
 
     /// Whether a child whose accumulated weight is `weight` is traced.
     #[inline]
     #[must_use]
     pub fn traces(&self, weight: common::color::Rgb) -> bool {
+        // assignment: begin whether a child of this weight is traced (min_weight)
         let w = weight.max_element();
         self.haines || (w > 0.0 && w >= self.min_weight)
+        // assignment: end
     }
 
     /// Checks the limits given on the command line or in a scene.

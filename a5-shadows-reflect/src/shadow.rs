@@ -26,6 +26,8 @@ pub fn shadow_ray(hit: &Hit, light: &LightPoint) -> (Ray, f32) {
 /// shadow rays).
 #[inline]
 pub fn blocked<A: Aggregate>(world: &World<'_, A>, hit: &Hit, light: &LightPoint, stats: &mut RayStats) -> bool {
+    // assignment: begin whether anything lies between the hit and the light
     let (ray, t_max) = shadow_ray(hit, light);
     world.aggregate.occluded(&ray, t_max, stats)
+    // assignment: end
 }

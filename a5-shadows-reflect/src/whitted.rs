@@ -142,6 +142,7 @@ impl<O: Optics> Whitted<O> {
         world: &World<'_, A>,
         stats: &mut RayStats,
     ) -> Rgb {
+        // assignment: begin the Whitted recursion: local colour plus the traced children
         let Some(hit) = hit else { return world.scene.background };
         let shading = self.optics.surface(world.scene, ray, hit, &node.footprint);
         let mut color = self.local(&shading, ray, hit, node.depth, world, stats);
@@ -159,6 +160,7 @@ impl<O: Optics> Whitted<O> {
             color += self.child(&child, node, world, stats);
         }
         color
+        // assignment: end
     }
 
     /// k ⊙ (what the child ray brings back, times what it picks up on the way).
@@ -186,6 +188,7 @@ impl<O: Optics> Whitted<O> {
         world: &World<'_, A>,
         stats: &mut RayStats,
     ) -> Rgb {
+        // assignment: begin ambient plus each light sample's direct term times its shadow ray's visibility
         let scene = world.scene;
         let mut color = phong::ambient(scene, &shading.phong);
         if scene.lights.is_empty() {
@@ -205,5 +208,6 @@ impl<O: Optics> Whitted<O> {
             });
         }
         color
+        // assignment: end
     }
 }

@@ -26,6 +26,7 @@ pub const MAX_CROSSINGS: u32 = 1000;
 
 /// Vis of `light` from `hit`, dimmed by the transparent surfaces in between.
 pub fn transmittance<A: Aggregate>(world: &World<'_, A>, hit: &Hit, light: &LightPoint, stats: &mut RayStats) -> Rgb {
+    // assignment: begin a shadow ray through glass, dimmed by kt at each crossing
     let (ray, t_max) = shadow_ray(hit, light);
     if !world.aggregate.occluded(&ray, t_max, stats) {
         return Rgb::ONE;
@@ -41,4 +42,5 @@ pub fn transmittance<A: Aggregate>(world: &World<'_, A>, hit: &Hit, light: &Ligh
         (ray, t_max) = shadow_ray(&crossing, light);
     }
     Rgb::ZERO
+    // assignment: end
 }

@@ -26,6 +26,7 @@
 #[inline]
 #[must_use]
 pub fn fresnel_dielectric(cos_i: f32, eta: f32) -> f32 {
+    // assignment: begin the exact unpolarised dielectric Fresnel reflectance
     let mut cos_i = cos_i.clamp(-1.0, 1.0);
     let mut eta = eta;
     if cos_i < 0.0 {
@@ -44,6 +45,7 @@ pub fn fresnel_dielectric(cos_i: f32, eta: f32) -> f32 {
     let f = 0.5 * (r_parallel * r_parallel + r_perpendicular * r_perpendicular);
     // A NaN here can only come from NaN η (a non-physical input): reflect it all.
     if f.is_nan() { 1.0 } else { f }
+    // assignment: end
 }
 
 /// **Teaching baseline, not on the render path.** Schlick's approximation

@@ -72,8 +72,10 @@ pub fn is_transparent(m: &Material) -> bool {
 #[inline]
 #[must_use]
 pub fn relative_ior(m: &Material, hit: &Hit) -> f32 {
+    // assignment: begin η across the surface: entering or leaving by the outward normal
     let eta = if m.ior > 0.0 { m.ior } else { 1.0 };
     if hit.front_face { eta } else { 1.0 / eta }
+    // assignment: end
 }
 
 impl Optics for Glass {

@@ -13,6 +13,15 @@
 //! earlier stages', unchanged: [`render`] is a5's render with [`glass::Glass`] as
 //! the optics in place of a5's mirrors. Haines' `--spd` mode now counts refraction
 //! rays too.
+//!
+//! ## The handout
+//!
+//! The bodies that *are* this assignment are fenced by the comment lines
+//! `// assignment: begin …` and `// assignment: end` (the convention is
+//! `docs/handouts.md`'s). The student handout of this stage,
+//! `cargo run --release -p tests --bin handout -- --stage a6 --out DIR`, replaces
+//! each fenced body by `todo!("…")` and keeps the signatures and doc comments:
+//! [`refract::refract`], [`fresnel::fresnel_dielectric`], [`glass::relative_ior`], [`filtered_shadow::transmittance`].
 
 pub mod filtered_shadow;
 pub mod fresnel;
@@ -25,6 +34,7 @@ use common::cli::{Stage, StageOutput};
 use common::render::RenderOptions;
 use common::scene::Scene;
 use common::scene::summary::Feature;
+use common::suite::{Grading, SuiteEntry};
 
 pub use crate::glass::Glass;
 
@@ -42,6 +52,44 @@ pub struct A6Refract;
 impl Stage for A6Refract {
     type Flags = WhittedFlags;
     const IGNORES: &'static [Feature] = &[Feature::Textures];
+    const SUITE: &'static [SuiteEntry] = &[
+        SuiteEntry { name: "default", scene: "<default>", size: (160, 120), flags: "", grading: Grading::Exact },
+        SuiteEntry {
+            name: "whitted_1980",
+            scene: "scenes/whitted-1980.toml",
+            size: (160, 120),
+            flags: "",
+            grading: Grading::Exact,
+        },
+        SuiteEntry {
+            name: "a6_course",
+            scene: "scenes/a6-course.toml",
+            size: (128, 128),
+            flags: "",
+            grading: Grading::Exact,
+        },
+        SuiteEntry {
+            name: "a6_course_adaptive",
+            scene: "scenes/a6-course.toml",
+            size: (128, 128),
+            flags: "--adaptive 0.05",
+            grading: Grading::Converged { flags: "--spp 256 --sampler jittered" },
+        },
+        SuiteEntry {
+            name: "spd_mount_s1",
+            scene: "@shared/spd/mount_s1.nff",
+            size: (128, 128),
+            flags: "",
+            grading: Grading::Exact,
+        },
+        SuiteEntry {
+            name: "spd_gears_s1",
+            scene: "@shared/spd/gears_s1.nff",
+            size: (128, 128),
+            flags: "",
+            grading: Grading::Exact,
+        },
+    ];
 
     fn notes(scene: &Scene, flags: &WhittedFlags) -> Vec<String> {
         let mut notes = a5_shadows_reflect::A5ShadowsReflect::notes(scene, flags);
@@ -51,5 +99,15 @@ impl Stage for A6Refract {
 
     fn render(scene: &Scene, flags: &WhittedFlags, opts: &RenderOptions) -> Result<StageOutput, String> {
         a5_shadows_reflect::render_flags(scene, flags, opts, render)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_suite_is_well_formed() {
+        common::cli::check_suite::<A6Refract>().unwrap();
     }
 }

@@ -38,6 +38,7 @@ use common::math::Vec3;
 #[inline]
 #[must_use]
 pub fn refract(wi: Vec3, n: Vec3, eta: f32) -> Option<Vec3> {
+    // assignment: begin Snell's law, None on total internal reflection
     if !(wi.is_finite() && n.is_finite() && eta > 0.0) {
         return None;
     }
@@ -57,6 +58,7 @@ pub fn refract(wi: Vec3, n: Vec3, eta: f32) -> Option<Vec3> {
     }
     let cos_t = (1.0 - sin2_t).sqrt();
     Some(-wi / eta + (cos_i / eta - cos_t) * n)
+    // assignment: end
 }
 
 /// The mirror direction (a5's), where total internal reflection sends the light.

@@ -26,7 +26,7 @@ use rayon::prelude::*;
 use crate::camera::Camera;
 use crate::image::{Channel, Image, ImageError};
 use crate::math::Vec3;
-use crate::render::{Aggregate, World};
+use crate::render::{Aggregate, Region, World};
 use crate::stats::RayStats;
 
 /// Which AOVs to produce.
@@ -98,14 +98,20 @@ impl AovBuffers {
     /// Traces one ray through every pixel centre and records the requested AOVs
     /// (all but `density` and `cost`, which the sampler counts).
     pub fn render<A: Aggregate>(set: &AovSet, camera: &Camera, world: &World<'_, A>) -> Self {
+        Self::render_region(set, camera, world, Region::full(camera.width(), camera.height()))
+    }
+
+    /// [`AovBuffers::render`] for the pixels of `region` only (the buffers are the
+    /// region's size).
+    pub fn render_region<A: Aggregate>(set: &AovSet, camera: &Camera, world: &World<'_, A>, region: Region) -> Self {
         if !(set.depth || set.normal || set.id) {
             return Self::default();
         }
-        let (w, h) = (camera.width(), camera.height());
+        let (w, h) = (region.width(), region.height());
         let samples: Vec<(f32, Vec3, f32)> = (0..w * h)
             .into_par_iter()
             .map(|i| {
-                let ray = camera.ray((i % w) as f32, (i / w) as f32);
+                let ray = camera.ray((region.x0 + i % w) as f32, (region.y0 + i / w) as f32);
                 match world.intersect(&ray, &mut RayStats::default()) {
                     Some(hit) => (hit.t, hit.geometric_normal, hit.object as f32),
                     None => (f32::INFINITY, Vec3::ZERO, -1.0),

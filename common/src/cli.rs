@@ -1,6 +1,9 @@
-//! The command line every stage shares (clap): `aN-name [SCENE] [options]` renders,
-//! `aN-name compare A B` grades one image against another. A stage adds its own
-//! flags through [`Stage::Flags`]; its `main` is one line, [`main`].
+//! The command line every stage shares (clap): `aN-name [SCENE] [options]` renders
+//! (all of the image, or a `--region` of it: a tile), `aN-name compare A B` grades
+//! one image against another, `assemble` stitches tiles, `suite` renders the
+//! stage's assignment scenes and `grade` grades a class's suites. A stage adds its
+//! own flags through [`Stage::Flags`] and its suite through [`Stage::SUITE`]; its
+//! `main` is one line, [`main`].
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -10,12 +13,15 @@ use clap::{Args, Parser, Subcommand};
 use serde::Serialize;
 
 use crate::aov::AovSet;
-use crate::compare::{self, Tolerance};
+use crate::compare;
+use crate::grade::{self, GradingRule, Verdict};
 use crate::image::{read_image, write_atomic};
-use crate::render::{RenderOptions, RenderOutput};
+use crate::render::{Region, RenderOptions, RenderOutput};
 use crate::scene::summary::{Feature, SceneSummary, ignored_features};
 use crate::scene::{self, Scene, SceneError};
 use crate::stats::RayStats;
+use crate::suite::{self, Grading, SuiteEntry, SuiteImage, SuiteJson};
+use crate::tile::{self, TileInfo};
 
 /// What a stage crate provides to the shared command line.
 pub trait Stage {
@@ -24,6 +30,10 @@ pub trait Stage {
 
     /// Scene features this stage renders without (reported once per render).
     const IGNORES: &'static [Feature];
+
+    /// The stage's render suite: its assignment scenes at fixed settings, what
+    /// `suite --out DIR` renders and `grade` grades (see [`crate::suite`]).
+    const SUITE: &'static [SuiteEntry] = &[];
 
     /// Other remarks about how this stage renders `scene` (e.g. "no lights: ambient
     /// only"), printed once before the render.
@@ -82,9 +92,61 @@ enum Command {
         /// Write a FLIP heat map (PNG) here.
         #[arg(long)]
         heatmap: Option<PathBuf>,
-        /// Exit with status 1 unless B passes the grading tolerance (see README).
+        /// Grade B: by the rule that the suite.json beside A gives for it (a reference
+        /// suite's), else exactly (no pixel off by more than one level). Exit status
+        /// 0 PASS, 1 FAIL, 2 when the images cannot be compared (missing,
+        /// unreadable, different sizes).
         #[arg(long)]
         grade: bool,
+    },
+    /// Stitch tiles rendered with --region (each with its `<stem>.tile.json`) into
+    /// the whole image, checking that they cover it exactly once.
+    Assemble {
+        /// The whole image to write (.png, .exr or .ppm).
+        #[arg(short, long)]
+        output: PathBuf,
+        /// The tile images.
+        #[arg(required = true)]
+        tiles: Vec<PathBuf>,
+    },
+    /// Render this stage's assignment suite: its scenes at fixed settings, as
+    /// `<name>.png` plus suite.json (settings, times, ray counts, grading rules).
+    Suite {
+        /// The directory to write (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+        /// The instructor's reference run: also render the converged image of every
+        /// supersampled entry and record the grading limits it gives.
+        #[arg(long)]
+        reference: bool,
+        /// Render threads (default: all cores). The images are identical for any count.
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+        threads: Option<u32>,
+        /// The workspace root the suite's scene paths are relative to (default: the
+        /// one this binary was built in).
+        #[arg(long)]
+        root: Option<PathBuf>,
+        /// Render only the entries with these names (comma-separated).
+        #[arg(long, value_delimiter = ',')]
+        only: Vec<String>,
+        /// Render every entry at this size instead of its own (a quick trial run;
+        /// a grader compares only suites of the same sizes).
+        #[arg(long, value_parser = parse_size)]
+        size: Option<(u32, u32)>,
+    },
+    /// Grade submissions (suite directories) against a reference suite: writes
+    /// grades.csv and report.html. Exit status 0 if every image of every submission
+    /// passes, 1 if any fails, 2 on an error (e.g. an unreadable reference).
+    Grade {
+        /// The reference suite (written by `suite --reference`).
+        #[arg(long)]
+        reference: PathBuf,
+        /// The submissions: one suite directory each, named after the student.
+        #[arg(required = true)]
+        submissions: Vec<PathBuf>,
+        /// Where to write grades.csv, report.html and the report's images.
+        #[arg(short, long, default_value = ".")]
+        out: PathBuf,
     },
 }
 
@@ -112,6 +174,11 @@ pub struct RenderArgs {
     /// Write statistics as one JSON object to this file.
     #[arg(long)]
     pub stats_json: Option<PathBuf>,
+    /// Render only the pixels X0 ≤ x < X1, Y0 ≤ y < Y1 of the image (a tile, exactly
+    /// those pixels of the full render); writes `<stem>.tile.json` beside the output
+    /// for `assemble`.
+    #[arg(long, value_parser = Region::parse, value_name = "X0,Y0,X1,Y1")]
+    pub region: Option<Region>,
     /// No progress bar, warnings or summary; errors are still printed.
     #[arg(short, long)]
     pub quiet: bool,
@@ -132,11 +199,27 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
 #[must_use]
 pub fn main<S: Stage>(name: &str) -> ExitCode {
     let cli = Cli::<S::Flags>::parse();
+    let graded = |result: Result<ExitCode, String>| match result {
+        Ok(code) => Ok(code),
+        Err(message) => {
+            eprintln!("{name}: error: {message}");
+            Ok(ExitCode::from(2))
+        }
+    };
     let result = match cli.command {
-        Some(Command::Compare { reference, test, heatmap, grade }) => {
-            run_compare(&reference, &test, heatmap.as_deref(), grade)
+        Some(Command::Compare { reference, test, heatmap, grade: true }) => {
+            graded(run_compare(&reference, &test, heatmap.as_deref(), true))
+        }
+        Some(Command::Compare { reference, test, heatmap, grade: false }) => {
+            run_compare(&reference, &test, heatmap.as_deref(), false)
         }
         Some(Command::Info { scene }) => run_info(&scene),
+        Some(Command::Assemble { output, tiles }) => run_assemble(name, &output, &tiles),
+        Some(Command::Suite { out, reference, threads, root, only, size }) => {
+            let root = root.unwrap_or_else(suite::default_root);
+            run_suite::<S>(name, &out, reference, threads.map(|t| t as usize), &root, &only, size)
+        }
+        Some(Command::Grade { reference, submissions, out }) => graded(run_grade(name, &reference, &submissions, &out)),
         None => run_render::<S>(name, &cli.render, &cli.stage),
     };
     match result {
@@ -158,17 +241,202 @@ fn run_compare(reference: &Path, test: &Path, heatmap: Option<&Path>, grade: boo
         println!("heat map: {}", path.display());
     }
     if grade {
-        let pass = Tolerance::GRADING.accepts(&c);
-        let t = Tolerance::GRADING;
-        println!(
-            "{} (grading tolerance: mean FLIP ≤ {}, at most {}% of pixels off by more than 1 level)",
-            if pass { "PASS" } else { "FAIL" },
-            t.max_flip_mean,
-            t.max_fraction_over_one_level * 100.0
-        );
-        return Ok(if pass { ExitCode::SUCCESS } else { ExitCode::FAILURE });
+        let (g, rule) = grade::grade_files(reference, test)?;
+        let reason = if g.reason.is_empty() { String::new() } else { format!(": {}", g.reason) };
+        println!("{}{reason}", g.verdict);
+        println!("(grading rule: {})", rule.describe());
+        return Ok(if g.verdict == Verdict::Pass { ExitCode::SUCCESS } else { ExitCode::FAILURE });
     }
     Ok(ExitCode::SUCCESS)
+}
+
+fn run_assemble(name: &str, output: &Path, tiles: &[PathBuf]) -> Result<ExitCode, String> {
+    let (image, info) = tile::assemble(tiles)?;
+    image.save(output).map_err(|e| e.to_string())?;
+    eprintln!(
+        "{name}: {} tiles → {}×{} {} ({} of {})",
+        tiles.len(),
+        info.width,
+        info.height,
+        output.display(),
+        info.stage,
+        info.scene
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// A stage's flags alone, for parsing a suite entry's flags.
+#[derive(Parser, Debug)]
+#[command(no_binary_name = true)]
+struct FlagsOnly<F: Args> {
+    #[command(flatten)]
+    flags: F,
+}
+
+/// Parses a suite entry's flags (as on the command line) with the stage's clap flags.
+///
+/// # Errors
+/// clap's message (first line) when they do not parse.
+pub fn parse_stage_flags<F: Args>(flags: &str) -> Result<F, String> {
+    FlagsOnly::<F>::try_parse_from(suite::split_flags(flags)).map(|f| f.flags).map_err(|e| {
+        let text = e.to_string();
+        format!("flags `{flags}`: {}", text.lines().next().unwrap_or("do not parse").trim_start_matches("error: "))
+    })
+}
+
+/// Checks a stage's [`Stage::SUITE`]: names unique and usable as file names, every
+/// entry's flags (and its converged image's) parse with the stage's flags, sizes at
+/// least 2 × 2. Each stage's unit tests call it.
+///
+/// # Errors
+/// A message naming the entry and what is wrong.
+pub fn check_suite<S: Stage>() -> Result<(), String> {
+    for (i, e) in S::SUITE.iter().enumerate() {
+        if e.name.is_empty() || !e.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
+            return Err(format!("suite entry `{}`: a name is letters, digits, `_` and `-`", e.name));
+        }
+        if S::SUITE[..i].iter().any(|o| o.name == e.name) {
+            return Err(format!("suite entry `{}` is listed twice", e.name));
+        }
+        if e.size.0 < 2 || e.size.1 < 2 {
+            return Err(format!("suite entry `{}`: size {}×{} is under 2×2", e.name, e.size.0, e.size.1));
+        }
+        parse_stage_flags::<S::Flags>(e.flags).map_err(|m| format!("suite entry `{}`: {m}", e.name))?;
+        if let Grading::Converged { flags } = e.grading {
+            parse_stage_flags::<S::Flags>(flags).map_err(|m| format!("suite entry `{}` (converged): {m}", e.name))?;
+            // The converged rule is calibrated for 16 spp and more, and adaptive (docs/grading.md).
+            let words = suite::split_flags(e.flags);
+            let spp = words.iter().position(|w| *w == "--spp").and_then(|i| words.get(i + 1)?.parse::<u32>().ok());
+            if !words.contains(&"--adaptive") && spp.is_none_or(|n| n < 16) {
+                return Err(format!(
+                    "suite entry `{}`: the converged rule needs --adaptive or --spp 16 and more (docs/grading.md)",
+                    e.name
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// One suite entry rendered: the image, its record in suite.json.
+fn render_entry<S: Stage>(
+    entry: &SuiteEntry,
+    flags: &str,
+    root: &Path,
+    threads: Option<usize>,
+    size: (u32, u32),
+) -> Result<(RenderOutput, SuiteImage), String> {
+    let parsed: S::Flags = parse_stage_flags(flags).map_err(|m| format!("suite entry {}: {m}", entry.name))?;
+    let t_load = Instant::now();
+    let path = suite::scene_path(entry.scene, root)?;
+    let scene = load_scene(path.as_deref(), Some(size), &mut Vec::new()).map_err(|e| e.to_string())?;
+    let seconds_load = t_load.elapsed().as_secs_f64();
+    let opts = RenderOptions { threads, ..Default::default() };
+    let StageOutput { output, seconds_build } = S::render(&scene, &parsed, &opts)?;
+    let record = SuiteImage {
+        name: entry.name.into(),
+        file: format!("{}.png", entry.name),
+        scene: entry.scene.into(),
+        size: [size.0, size.1],
+        flags: entry.flags.into(),
+        seconds_load,
+        seconds_build,
+        seconds_render: output.seconds,
+        rays: output.stats,
+        grading: match entry.grading {
+            Grading::Exact => GradingRule::exact(),
+            Grading::Converged { flags } => GradingRule::converged(flags),
+        },
+    };
+    Ok((output, record))
+}
+
+fn run_suite<S: Stage>(
+    name: &str,
+    out: &Path,
+    reference: bool,
+    threads: Option<usize>,
+    root: &Path,
+    only: &[String],
+    size: Option<(u32, u32)>,
+) -> Result<ExitCode, String> {
+    if S::SUITE.is_empty() {
+        return Err(format!("{name} has no render suite yet"));
+    }
+    for o in only {
+        if !S::SUITE.iter().any(|e| e.name == o) {
+            let names: Vec<&str> = S::SUITE.iter().map(|e| e.name).collect();
+            return Err(format!("--only: {name}'s suite has no image `{o}` (it has {})", names.join(", ")));
+        }
+    }
+    let entries: Vec<&SuiteEntry> =
+        S::SUITE.iter().filter(|e| only.is_empty() || only.iter().any(|o| o == e.name)).collect();
+    let mkdir = |d: &Path| std::fs::create_dir_all(d).map_err(|e| format!("{}: cannot create: {e}", d.display()));
+    mkdir(out)?;
+    let bar = indicatif::ProgressBar::new(entries.len() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} images {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let mut images = Vec::new();
+    let mut failed = Vec::new();
+    let mut used_threads = 0;
+    for entry in entries {
+        bar.set_message(entry.name);
+        let size = size.unwrap_or(entry.size);
+        let rendered = render_entry::<S>(entry, entry.flags, root, threads, size).and_then(|(output, mut record)| {
+            used_threads = output.threads;
+            output.image.write_png(out.join(&record.file)).map_err(|e| e.to_string())?;
+            if let (true, GradingRule::Converged(rule)) = (reference, &mut record.grading) {
+                let (converged, _) = render_entry::<S>(entry, &rule.converged_flags, root, threads, size)?;
+                mkdir(&out.join("converged"))?;
+                let file = format!("converged/{}.exr", entry.name);
+                converged.image.write_exr(out.join(&file)).map_err(|e| e.to_string())?;
+                let e = grade::converged_error(&output.image, &converged.image)?;
+                rule.set_reference(file, e, output.stats.rays_primary);
+            }
+            Ok(record)
+        });
+        match rendered {
+            Ok(record) => images.push(record),
+            Err(m) => {
+                bar.suspend(|| eprintln!("{name}: suite image {}: {m}", entry.name));
+                failed.push(entry.name);
+            }
+        }
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let json = SuiteJson {
+        stage: name.into(),
+        version: env!("CARGO_PKG_VERSION").into(),
+        reference,
+        threads: used_threads,
+        images,
+    };
+    let path = out.join("suite.json");
+    let text = serde_json::to_string_pretty(&json).map_err(|e| e.to_string())? + "\n";
+    write_atomic(&path, text.as_bytes()).map_err(|e| e.to_string())?;
+    eprintln!("{name}: {} suite images → {}", json.images.len(), out.display());
+    if failed.is_empty() {
+        Ok(ExitCode::SUCCESS)
+    } else {
+        Err(format!("{} of the suite's images could not be rendered: {}", failed.len(), failed.join(", ")))
+    }
+}
+
+fn run_grade(name: &str, reference: &Path, submissions: &[PathBuf], out: &Path) -> Result<ExitCode, String> {
+    let grades = grade::grade_class(reference, submissions, out, true)?;
+    let fails = grades.rows.iter().filter(|r| r.grade.verdict == Verdict::Fail).count();
+    eprintln!(
+        "{name}: {} submissions, {} images graded: {} PASS, {fails} FAIL → {}, {}",
+        submissions.len(),
+        grades.rows.len(),
+        grades.rows.len() - fails,
+        out.join("grades.csv").display(),
+        out.join("report.html").display()
+    );
+    Ok(if grades.all_pass() { ExitCode::SUCCESS } else { ExitCode::FAILURE })
 }
 
 fn run_info(path: &Path) -> Result<ExitCode, String> {
@@ -253,9 +521,21 @@ fn run_render<S: Stage>(name: &str, args: &RenderArgs, flags: &S::Flags) -> Resu
         threads: args.threads.map(|t| t as usize),
         aovs: args.aov.unwrap_or_default(),
         progress: !args.quiet,
+        region: args.region,
     };
     let StageOutput { output, seconds_build } = S::render(&scene, flags, &opts)?;
     output.image.save(&args.output).map_err(|e| e.to_string())?;
+    if args.region.is_some() {
+        let r = output.region;
+        let info = TileInfo {
+            region: [r.x0, r.y0, r.x1, r.y1],
+            width: output.frame.0,
+            height: output.frame.1,
+            stage: name.into(),
+            scene: args.scene.as_ref().map_or_else(|| "<default>".into(), |p| p.display().to_string()),
+        };
+        tile::write_sidecar(&args.output, &info)?;
+    }
     let aov_files = output.aovs.write_beside(&args.output).map_err(|e| e.to_string())?;
 
     let (w, h) = (output.image.width(), output.image.height());

@@ -18,12 +18,15 @@ pub mod camera;
 pub mod cli;
 pub mod color;
 pub mod compare;
+pub mod grade;
 pub mod image;
 pub mod math;
 pub mod ray;
 pub mod render;
 pub mod scene;
 pub mod stats;
+pub mod suite;
+pub mod tile;
 pub mod transform;
 
 pub use glam;

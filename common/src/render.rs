@@ -11,6 +11,11 @@
 //! so the image is bit-identical for any thread count and any scheduling; the
 //! statistics are integer counts summed per row, exact in any order.
 //!
+//! A render may cover only a [`Region`] of the image (a tile, for farming a big
+//! render out to a cluster): the loop then computes exactly the region's pixels,
+//! each from the same inputs as in the full render, so a region is bit-identical to
+//! the same pixels of the full image and tiles can be assembled into it.
+//!
 //! Samplers hand the loop [`CameraSample`]s: an image-plane point and a lens
 //! point. The camera turns each into a ray ([`Camera::sample_ray`]); the pinhole
 //! ignores the lens point, a thin lens uses it for depth of field.
@@ -71,14 +76,113 @@ pub trait Integrator<A: Aggregate>: Sync {
 /// that shares samples between neighbouring pixels (a4's adaptive supersampling,
 /// whose pixel corners are shared) implements this directly.
 pub trait ImageSampler: Sync {
-    /// Fills a `width` × `height` image from `trace(sample, stats)` calls at camera
-    /// samples (image-plane points in pixel units, and lens points), in parallel,
-    /// deterministically (the image must not depend on the thread count; every
-    /// sample, lens point included, must come from the pixel and sample index, never
-    /// from thread state), ticking `progress` once per row done.
-    fn render_image<T>(&self, width: u32, height: u32, trace: &T, progress: &ProgressBar) -> SampledImage
+    /// Fills the pixels of `region` of a `width` × `height` image from
+    /// `trace(sample, stats)` calls at camera samples (image-plane points in pixel
+    /// units of the whole image, and lens points), in parallel, deterministically
+    /// (the image must not depend on the thread count; every sample, lens point
+    /// included, must come from the pixel and sample index, never from thread state,
+    /// and a pixel must come out the same whatever region it is rendered in), ticking
+    /// `progress` once per row done. The result is the region's size.
+    fn render_region<T>(
+        &self,
+        width: u32,
+        height: u32,
+        region: Region,
+        trace: &T,
+        progress: &ProgressBar,
+    ) -> SampledImage
     where
         T: Fn(CameraSample, &mut RayStats) -> Rgb + Sync;
+
+    /// [`ImageSampler::render_region`] of the whole `width` × `height` image.
+    fn render_image<T>(&self, width: u32, height: u32, trace: &T, progress: &ProgressBar) -> SampledImage
+    where
+        T: Fn(CameraSample, &mut RayStats) -> Rgb + Sync,
+    {
+        self.render_region(width, height, Region::full(width, height), trace, progress)
+    }
+}
+
+/// A half-open rectangle of pixels, columns `x0..x1` and rows `y0..y1`, of an image
+/// (`--region X0,Y0,X1,Y1`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+pub struct Region {
+    /// First column.
+    pub x0: u32,
+    /// First row.
+    pub y0: u32,
+    /// One past the last column.
+    pub x1: u32,
+    /// One past the last row.
+    pub y1: u32,
+}
+
+impl Region {
+    /// The whole `width` × `height` image.
+    #[must_use]
+    pub fn full(width: u32, height: u32) -> Self {
+        Self { x0: 0, y0: 0, x1: width, y1: height }
+    }
+
+    /// Columns in the region.
+    #[must_use]
+    pub fn width(&self) -> u32 {
+        self.x1.saturating_sub(self.x0)
+    }
+
+    /// Rows in the region.
+    #[must_use]
+    pub fn height(&self) -> u32 {
+        self.y1.saturating_sub(self.y0)
+    }
+
+    /// Whether pixel (`x`, `y`) lies in the region.
+    #[must_use]
+    pub fn contains(&self, x: u32, y: u32) -> bool {
+        (self.x0..self.x1).contains(&x) && (self.y0..self.y1).contains(&y)
+    }
+
+    /// The same region of the image `k` times larger in each direction (what
+    /// `--downsample K` renders before averaging).
+    #[must_use]
+    pub fn scaled(&self, k: u32) -> Self {
+        Self { x0: self.x0 * k, y0: self.y0 * k, x1: self.x1 * k, y1: self.y1 * k }
+    }
+
+    /// Parses `X0,Y0,X1,Y1` (whole numbers, X0 < X1 and Y0 < Y1).
+    ///
+    /// # Errors
+    /// A message saying what is wrong with `s`.
+    pub fn parse(s: &str) -> Result<Self, String> {
+        let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+        let [x0, y0, x1, y1] = parts[..] else {
+            return Err(format!("`{s}` is not X0,Y0,X1,Y1 (four whole numbers, e.g. 0,0,64,32)"));
+        };
+        let num = |v: &str| v.parse::<u32>().map_err(|_| format!("`{v}` in `{s}` is not a whole number ≥ 0"));
+        let r = Self { x0: num(x0)?, y0: num(y0)?, x1: num(x1)?, y1: num(y1)? };
+        if r.x0 >= r.x1 || r.y0 >= r.y1 {
+            return Err(format!("`{s}` is empty: it needs X0 < X1 and Y0 < Y1 (the region is half-open)"));
+        }
+        Ok(r)
+    }
+
+    /// Checks that the region is a non-empty part of a `width` × `height` image.
+    ///
+    /// # Errors
+    /// A message naming the region and the image size.
+    pub fn check(&self, width: u32, height: u32) -> Result<(), String> {
+        if self.width() == 0 || self.height() == 0 || self.x1 > width || self.y1 > height {
+            return Err(format!("region {self} does not lie inside the {width}×{height} image"));
+        }
+        Ok(())
+    }
+}
+
+impl std::fmt::Display for Region {
+    /// `X0,Y0,X1,Y1`, as `--region` takes it.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{},{},{},{}", self.x0, self.y0, self.x1, self.y1)
+    }
 }
 
 /// What an [`ImageSampler`] produces.
@@ -107,12 +211,20 @@ pub trait PixelSampler: Sync {
 }
 
 /// Pixel-by-pixel samplers render rows in parallel; each pixel depends on its own
-/// inputs only, so the image is the same for any thread count.
+/// inputs only, so the image is the same for any thread count and any region.
 impl<P: PixelSampler> ImageSampler for P {
-    fn render_image<T>(&self, width: u32, height: u32, trace: &T, progress: &ProgressBar) -> SampledImage
+    fn render_region<T>(
+        &self,
+        _width: u32,
+        _height: u32,
+        region: Region,
+        trace: &T,
+        progress: &ProgressBar,
+    ) -> SampledImage
     where
         T: Fn(CameraSample, &mut RayStats) -> Rgb + Sync,
     {
+        let (width, height) = (region.width(), region.height());
         let mut image = Image::new(width, height);
         let mut rays_per_pixel = Channel::filled(width, height, 0.0);
         let mut work_per_pixel = Channel::filled(width, height, 0.0);
@@ -126,12 +238,13 @@ impl<P: PixelSampler> ImageSampler for P {
             .zip(secondary_per_pixel.pixels_mut().par_chunks_mut(row))
             .enumerate()
             .progress_with(progress.clone())
-            .map(|(k, (((colors, rays), work), secondary))| {
+            .map(|(dk, (((colors, rays), work), secondary))| {
                 let mut stats = RayStats::default();
+                let k = region.y0 + dk as u32;
                 let counts = rays.iter_mut().zip(work).zip(secondary);
-                for (j, (px, ((n, cost), tree))) in colors.iter_mut().zip(counts).enumerate() {
+                for (dj, (px, ((n, cost), tree))) in colors.iter_mut().zip(counts).enumerate() {
                     let before = stats;
-                    *px = self.sample_pixel(j as u32, k as u32, |s| trace(s, &mut stats));
+                    *px = self.sample_pixel(region.x0 + dj as u32, k, |s| trace(s, &mut stats));
                     *n = (stats.rays_primary - before.rays_primary) as f32;
                     *cost = (stats.work() - before.work()) as f32;
                     *tree = (stats.secondary() - before.secondary()) as f32;
@@ -179,12 +292,19 @@ pub struct RenderOptions {
     pub aovs: AovSet,
     /// Draw a progress bar on stderr (only when stderr is a terminal).
     pub progress: bool,
+    /// Render only this part of the image (`None`: all of it). The output image is
+    /// the region's size, its pixels exactly those of the full render.
+    pub region: Option<Region>,
 }
 
 /// What a render produces.
 pub struct RenderOutput {
-    /// The image, linear RGB.
+    /// The image, linear RGB: the rendered [`RenderOutput::region`] of the frame.
     pub image: Image,
+    /// The whole image's size (the frame the region lies in), width × height.
+    pub frame: (u32, u32),
+    /// The part of the frame rendered (the whole frame unless a region was asked for).
+    pub region: Region,
     /// The requested AOVs.
     pub aovs: AovBuffers,
     /// Counters, summed over all threads.
@@ -239,10 +359,11 @@ impl<A: Aggregate, S: ImageSampler, I: Integrator<A>> Pipeline<'_, A, S, I> {
         c
     }
 
-    /// Renders the image (and the requested AOVs) in parallel.
+    /// Renders the image (and the requested AOVs) in parallel: all of it, or the
+    /// region `opts` asks for.
     ///
     /// # Errors
-    /// Only if the thread pool cannot be created.
+    /// If the region does not lie inside the image, or the thread pool cannot be created.
     pub fn render(&self, opts: &RenderOptions) -> Result<RenderOutput, String> {
         let threads = opts.threads.unwrap_or_else(rayon::current_num_threads).max(1);
         let pool = rayon::ThreadPoolBuilder::new()
@@ -250,20 +371,23 @@ impl<A: Aggregate, S: ImageSampler, I: Integrator<A>> Pipeline<'_, A, S, I> {
             .build()
             .map_err(|e| format!("cannot start {threads} render threads: {e}"))?;
         let (w, h) = (self.camera.width(), self.camera.height());
+        let region = opts.region.unwrap_or(Region::full(w, h));
+        region.check(w, h)?;
         let start = Instant::now();
-        let bar = if opts.progress { ProgressBar::new(u64::from(h)) } else { ProgressBar::hidden() };
+        let bar = if opts.progress { ProgressBar::new(u64::from(region.height())) } else { ProgressBar::hidden() };
         bar.set_style(
             ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} rows, eta {eta}")
                 .unwrap_or_else(|_| ProgressStyle::default_bar()),
         );
         let trace = |s: CameraSample, stats: &mut RayStats| self.trace_primary(s, stats);
-        let sampled = pool.install(|| self.sampler.render_image(w, h, &trace, &bar));
-        let mut aovs = pool.install(|| AovBuffers::render(&opts.aovs, &self.camera, &self.world));
+        let sampled = pool.install(|| self.sampler.render_region(w, h, region, &trace, &bar));
+        let mut aovs = pool.install(|| AovBuffers::render_region(&opts.aovs, &self.camera, &self.world, region));
         aovs.density = opts.aovs.density.then_some(sampled.rays_per_pixel);
         aovs.cost = opts.aovs.cost.then_some(sampled.work_per_pixel);
         aovs.tree = opts.aovs.tree.then_some(sampled.secondary_per_pixel);
         let (image, stats) = (sampled.image, sampled.stats);
         bar.finish_and_clear();
-        Ok(RenderOutput { image, aovs, stats, seconds: start.elapsed().as_secs_f64(), threads })
+        let seconds = start.elapsed().as_secs_f64();
+        Ok(RenderOutput { image, frame: (w, h), region, aovs, stats, seconds, threads })
     }
 }

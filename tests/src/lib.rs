@@ -7,6 +7,7 @@
 //! not, [`check_against_reference`] writes the new image and a FLIP heat map beside
 //! the snapshot and prints FLIP, the largest difference and the differing pixels.
 
+pub mod handout;
 pub mod kernel_cost;
 pub mod scenes;
 pub mod stress;
