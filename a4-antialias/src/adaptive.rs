@@ -22,7 +22,10 @@
 //! pixels cover, corners on its border included: every point is a pure function of
 //! its image-plane position and a pixel depends only on the points of its own
 //! square, so a tile's pixels are bit-identical to the full render's (the points on
-//! a border between two tiles are traced by both).
+//! a border between two tiles are traced by both). The density, cost and tree AOVs
+//! of a tile count the rays the tile traced: in its first column and row they can
+//! miss a border point that, in the full render, only the neighbour beyond the tile
+//! asked for (and that the pixel which owns it never used).
 //!
 //! With a thin-lens camera every image-plane point also gets a lens point, a hash
 //! of the point's own coordinates (so a shared point is still one ray, the same for

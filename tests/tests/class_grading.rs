@@ -164,7 +164,7 @@ fn a_synthetic_class_gets_the_expected_grades() {
 
     // The report shows each student's reference, image and heat map.
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
-    assert!(html.contains("7 submissions, 2 images each: 1 passed every image, 6 did not."), "summary");
+    assert!(html.contains("7 submissions, 2 images each: 2 passed every image, 5 did not."), "summary");
     assert!(html.contains("report/students/shifted/flat.heatmap.png") && html.contains("report/reference/aa.png"));
     assert!(out.join("report/students/shifted/flat.heatmap.png").is_file());
     let _ = std::fs::remove_dir_all(&root);

@@ -78,10 +78,8 @@ fn the_handout_of_every_stage_builds_and_the_a5_handout_fails_its_tests() {
 
     // The a5 handout: its a5 tests compile and fail, each on a todo!.
     let dir = handouts_dir().join("a5");
-    let o = cargo(
-        &dir,
-        &["test", "--offline", "--release", "-p", "tests", "--test", "a5_shadows_reflect", "--", "--test-threads", "2"],
-    );
+    let o =
+        cargo(&dir, &["test", "--offline", "-p", "tests", "--test", "a5_shadows_reflect", "--", "--test-threads", "2"]);
     let out = String::from_utf8_lossy(&o.stdout);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success(), "the a5 handout's tests pass without the assignment:\n{out}");
