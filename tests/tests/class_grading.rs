@@ -173,6 +173,7 @@ fn a_synthetic_class_gets_the_expected_grades() {
 #[test]
 fn a_reference_without_suite_json_is_an_error() {
     let dir = std::env::temp_dir().join(format!("rt-class-noref-{}", std::process::id()));
-    let err = grade::grade_class(&dir.join("nothing"), &[dir.clone()], &dir.join("out"), false).unwrap_err();
+    let err =
+        grade::grade_class(&dir.join("nothing"), std::slice::from_ref(&dir), &dir.join("out"), false).unwrap_err();
     assert!(err.contains("suite.json") && err.contains("cannot read"), "{err}");
 }
