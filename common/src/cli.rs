@@ -392,7 +392,13 @@ fn run_suite<S: Stage>(
                 mkdir(&out.join("converged"))?;
                 let file = format!("converged/{}.exr", entry.name);
                 converged.image.write_exr(out.join(&file)).map_err(|e| e.to_string())?;
-                let e = grade::converged_error(&output.image, &converged.image)?;
+                // The reference's error as a grader will measure it: on the PNG's 8 bits.
+                let written = crate::image::Image::from_srgb8(
+                    output.image.width(),
+                    output.image.height(),
+                    &output.image.to_srgb8(),
+                );
+                let e = grade::converged_error(&written, &converged.image)?;
                 rule.set_reference(file, e, output.stats.rays_primary);
             }
             Ok(record)

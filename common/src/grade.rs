@@ -645,14 +645,18 @@ fn html(suite: &SuiteJson, refs: &[ReferenceImage], grades: &ClassGrades, studen
     }
     h.push_str("</table>\n<h2>Rules</h2>\n<ul>\n");
     for r in refs {
+        let flags = if r.entry.flags.is_empty() {
+            "no flags".to_string()
+        } else {
+            format!("<code>{}</code>", escape(&r.entry.flags))
+        };
         let _ = writeln!(
             h,
-            "<li><b>{}</b> ({}, {}×{}, <code>{}</code>): {}</li>",
+            "<li><b>{}</b> ({}, {}×{}, {flags}): {}</li>",
             escape(&r.entry.name),
             escape(&r.entry.scene),
             r.entry.size[0],
             r.entry.size[1],
-            escape(&r.entry.flags),
             escape(&r.entry.grading.describe())
         );
     }
