@@ -177,8 +177,11 @@ pub struct Tolerance {
 }
 
 impl Tolerance {
-    /// For grading a student's render against the pinned reference: mean FLIP at
-    /// most 0.02 **and** at most 0.5 % of the pixels off by more than one 8-bit level.
+    /// A single loose tolerance for two renders of one scene: mean FLIP at most 0.02
+    /// **and** at most 0.5 % of the pixels off by more than one 8-bit level. Grading
+    /// (`compare --grade`, `grade`) no longer uses it: it fails correct renders that
+    /// differ only in their sampler and passes a doubled Phong exponent; the
+    /// stage-aware rules of [`crate::grade`] replace it (docs/grading.md).
     ///
     /// Calibrated on the default scene at 128×96 (`tests/tests/grading.rs`): ±1-level
     /// noise on every channel (another machine's rounding) measures FLIP 0.010 and 0 %
