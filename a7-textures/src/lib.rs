@@ -22,6 +22,16 @@
 //! stages', unchanged: [`render`] is a6's render with [`textured::Textured`] as the
 //! optics — and a scene without textures is a6's render exactly, with no
 //! differentials and no lookups.
+//!
+//! ## The handout
+//!
+//! The bodies that *are* this assignment are fenced by the comment lines
+//! `// assignment: begin …` and `// assignment: end` (the convention is
+//! `docs/handouts.md`'s). The student handout of this stage,
+//! `cargo run --release -p tests --bin handout -- --stage a7 --out DIR`, replaces
+//! each fenced body by `todo!("…")` and keeps the signatures and doc comments:
+//! [`srgb::srgb_to_linear`], [`mapping::sphere_uv`], [`mipmap::MipMap::bilinear`],
+//! [`noise::noise`], [`procedural::marble`].
 
 pub mod differentials;
 pub mod load;
@@ -37,6 +47,7 @@ pub mod textured;
 use a5_shadows_reflect::WhittedFlags;
 use a6_refract::Glass;
 use common::cli::{Stage, StageOutput};
+use common::suite::{Grading, SuiteEntry};
 use common::render::RenderOptions;
 use common::scene::Scene;
 use common::scene::summary::Feature;
@@ -107,6 +118,38 @@ pub struct A7Textures;
 impl Stage for A7Textures {
     type Flags = TextureFlags;
     const IGNORES: &'static [Feature] = &[];
+    /// The textured scenes, unfiltered (`bilinear`: what graders compare with) at one
+    /// centre sample, and the course scene with the course's adaptive supersampling.
+    const SUITE: &'static [SuiteEntry] = &[
+        SuiteEntry {
+            name: "whitted_1980",
+            scene: "scenes/whitted-1980.toml",
+            size: (160, 120),
+            flags: "--texture-filter bilinear",
+            grading: Grading::Exact,
+        },
+        SuiteEntry {
+            name: "a7_procedural",
+            scene: "scenes/a7-procedural.toml",
+            size: (192, 120),
+            flags: "--texture-filter bilinear",
+            grading: Grading::Exact,
+        },
+        SuiteEntry {
+            name: "a7_course",
+            scene: "scenes/a7-course.toml",
+            size: (128, 128),
+            flags: "--texture-filter bilinear",
+            grading: Grading::Exact,
+        },
+        SuiteEntry {
+            name: "a7_course_adaptive",
+            scene: "scenes/a7-course.toml",
+            size: (128, 128),
+            flags: "--adaptive 0.05 --texture-filter bilinear",
+            grading: Grading::Converged { flags: "--spp 256 --sampler jittered --texture-filter bilinear" },
+        },
+    ];
 
     fn notes(scene: &Scene, flags: &TextureFlags) -> Vec<String> {
         a6_refract::A6Refract::notes(scene, &flags.whitted)
@@ -128,5 +171,10 @@ mod tests {
     fn the_command_line_is_well_formed() {
         use clap::CommandFactory;
         common::cli::Cli::<TextureFlags>::command().debug_assert();
+    }
+
+    #[test]
+    fn the_suite_is_well_formed() {
+        common::cli::check_suite::<A7Textures>().unwrap();
     }
 }

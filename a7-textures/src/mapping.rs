@@ -59,8 +59,10 @@ const PI: f32 = std::f32::consts::PI;
 /// The sphere map's (u, v) at q (module docs).
 #[must_use]
 pub fn sphere_uv(q: Vec3) -> Vec2 {
+    // assignment: begin the sphere map
     let rho = (q.x * q.x + q.z * q.z).sqrt();
     Vec2::new(0.5 + q.x.atan2(q.z) / TAU, 1.0 - rho.atan2(q.y) / PI)
+    // assignment: end
 }
 
 /// ∇u of the sphere (and cylinder) map: (q_z, 0, −q_x)/(2πρ²), 0 on the axis.

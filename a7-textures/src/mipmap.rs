@@ -139,6 +139,7 @@ impl MipMap {
     /// Bilinear interpolation of level `level` at `uv` (module docs).
     #[must_use]
     pub fn bilinear(&self, level: usize, uv: Vec2, wrap_uv: [Wrap; 2]) -> Rgb {
+        // assignment: begin the bilinear lookup with texel centres at (i + 0.5)/W
         let uv = finite(uv);
         let img = &self.levels[level];
         let (w, h) = (img.width(), img.height());
@@ -152,6 +153,7 @@ impl MipMap {
         let top = lerp(img.get(i0, j0), img.get(i1, j0), s);
         let bottom = lerp(img.get(i0, j1), img.get(i1, j1), s);
         lerp(top, bottom, t)
+        // assignment: end
     }
 
     /// Trilinear filtering at `uv` over a footprint `width` level-0 texels wide.

@@ -107,6 +107,7 @@ fn cell(floor: f32) -> usize {
 /// Perlin's improved noise at `p` (module docs).
 #[must_use]
 pub fn noise(p: Vec3) -> f32 {
+    // assignment: begin Perlin's improved noise
     if !p.is_finite() {
         return 0.0;
     }
@@ -133,6 +134,7 @@ pub fn noise(p: Vec3) -> f32 {
             lerp(u, grad(P[ab + 1], x, y - 1.0, z - 1.0), grad(P[bb + 1], x - 1.0, y - 1.0, z - 1.0)),
         ),
     )
+    // assignment: end
 }
 
 /// The footprint of a shading point in noise space: its derivatives along the

@@ -53,9 +53,11 @@ fn frac(x: f32) -> f32 {
 /// Marble at `p` (module docs), its turbulence band-limited by `footprint`.
 #[must_use]
 pub fn marble(p: Vec3, footprint: Footprint, frequency: f32, variation: f32, o: &Octaves, colors: [Rgb; 2]) -> Rgb {
+    // assignment: begin marble
     let turbulence = noise::turbulence(p, footprint, o.octaves, o.gain, o.lacunarity);
     let t = 0.5 + 0.5 * (frequency * p.x + variation * turbulence).sin();
     lerp(colors[0], colors[1], finite_or_zero(t))
+    // assignment: end
 }
 
 /// Wood at `p` (module docs), its noise band-limited by `footprint`.

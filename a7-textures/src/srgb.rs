@@ -17,7 +17,9 @@ use std::sync::LazyLock;
 /// The sRGB → linear curve on a value in [0, 1], in `f64`.
 #[must_use]
 pub fn srgb_to_linear(c: f64) -> f64 {
+    // assignment: begin the sRGB decoding curve
     if c <= 0.040_45 { c / 12.92 } else { ((c + 0.055) / 1.055).powf(2.4) }
+    // assignment: end
 }
 
 /// The linear value of every 8-bit code.

@@ -8,6 +8,7 @@
 //! the snapshot and prints FLIP, the largest difference and the differing pixels.
 
 pub mod gallery;
+pub mod handout;
 pub mod kernel_cost;
 pub mod scenes;
 pub mod stress;

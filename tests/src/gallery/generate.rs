@@ -78,7 +78,7 @@ pub fn generate(config: &Config) -> Result<Gallery, String> {
         for w in &l.warnings {
             say(&bar, format!("gallery: {}: warning: {w}", spec.name));
         }
-        let opts = RenderOptions { threads: config.threads, aovs: AOVS, progress: false };
+        let opts = RenderOptions { threads: config.threads, aovs: AOVS, progress: false, ..Default::default() };
         let key_base = |stage: &str, sampling: &str| {
             let scene_debug = format!("{:?}", l.scene);
             digest(&[
