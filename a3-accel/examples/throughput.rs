@@ -28,21 +28,43 @@
 //! rays), which gives the multi-thread speed-up (wall time: both cores must be idle
 //! for it to mean anything).
 //!
-//! Environment knobs, for profiling: `LEAF=1,4` (leaf sizes, default 1,2,4,8),
-//! `RAYS=20000` (rays per kind), `ONE_PASS=1` (a single pass instead of a second),
-//! `ONLY=primary|random|shadow|shadow-rnd`.
+//! # Peers on the same rays
+//!
+//! obvhs (a dev-dependency: its CWBVH, `medium_build`, its Möller–Trumbore
+//! triangles reordered to leaf order as its own examples do) traces the same rays in
+//! the same process, interleaved with ours: `ROUNDS` rounds (default 3) of ours then
+//! obvhs, each at least `MEASURE_SECONDS` (default 0.5) of thread CPU time, and the median of
+//! each is printed with the ratio. Its closest-hit call returns t and the triangle;
+//! ours also resolves the hit (point, normals, error bound). `PEERS=none` skips it.
+//! Embree 4 runs from Python (`tests/benches/peers.sh`), on the rays this example
+//! writes with `WRITE_RAYS=dir` (the mesh and one file per kind, little-endian
+//! f32: origin, direction, t_max per ray).
+//!
+//! Every measurement is also printed as a line `RESULT kind tracer threads Mrays/s`
+//! for scripts.
+//!
+//! # Knobs
+//!
+//! `LEAF=1,4` (leaf sizes, default 4), `RAYS=20000` (rays per kind, default 10⁶),
+//! `ONLY_OURS=1` / `ONLY_PEER=1` (measure one tracer), `ONE_PASS=1` (a single pass of each kind, for callgrind: see
+//! `tests/benches/traversal_callgrind.sh`), `ONLY=primary,close-up,random,shadow,shadow-rnd`
+//! (any of them), `THREADS=0` to skip the
+//! all-thread runs.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use a3_accel::{Bvh, BvhOptions};
 use common::camera::{Camera, CameraSpec};
+use common::glam::Vec3A;
 use common::math::Vec3;
 use common::ray::Ray;
 use common::render::Aggregate;
 use common::scene::{self, Material, Object, RenderSettings, Scene, Shape};
 use common::stats::RayStats;
+use obvhs::cwbvh::CwBvh;
+use obvhs::rt_triangle::RtTriangle;
 
 /// A hash of `i` to [0, 1): random numbers as a pure function of an index.
 fn hash01(i: u64) -> f32 {
@@ -58,6 +80,7 @@ fn hash_vec(i: u64) -> Vec3 {
 }
 
 /// One measurement: throughput, fraction of rays that hit, and per-ray work.
+#[derive(Clone, Copy)]
 struct Measured {
     mrays: f64,
     hit_fraction: f64,
@@ -71,6 +94,14 @@ struct Measured {
 fn thread_cpu_ns() -> Option<u64> {
     let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
     text.split_whitespace().next()?.parse().ok()
+}
+
+fn env_or<T: std::str::FromStr>(name: &str, default: T) -> T {
+    std::env::var(name).ok().and_then(|v| v.parse().ok()).unwrap_or(default)
+}
+
+fn one_pass() -> bool {
+    std::env::var_os("ONE_PASS").is_some()
 }
 
 /// Splits every triangle of `mesh` into four at its edge midpoints (positions only;
@@ -99,16 +130,13 @@ fn subdivide(mesh: &common::scene::Mesh) -> common::scene::Mesh {
     }
 }
 
-/// Mrays/s of `f` over `rays` on all of rayon's threads (wall time, at least a second).
-/// (0 with `ONE_PASS`, which is for profilers.)
-fn measure_parallel(rays: &[Ray], f: impl Fn(&Ray, &mut RayStats) -> bool + Sync) -> f64 {
+/// Mrays/s of `f` over `rays` on all of rayon's threads (wall time, at least
+/// `seconds`).
+fn measure_parallel(rays: &[Ray], seconds: f64, f: impl Fn(&Ray, &mut RayStats) -> bool + Sync) -> f64 {
     use rayon::prelude::*;
-    if std::env::var_os("ONE_PASS").is_some() {
-        return 0.0;
-    }
     let start = Instant::now();
     let mut traced = 0u64;
-    while traced == 0 || start.elapsed().as_secs_f64() < 1.0 {
+    while traced == 0 || start.elapsed().as_secs_f64() < seconds {
         let hits: u64 = rays
             .par_chunks(256)
             .map(|chunk| {
@@ -122,9 +150,10 @@ fn measure_parallel(rays: &[Ray], f: impl Fn(&Ray, &mut RayStats) -> bool + Sync
     traced as f64 / start.elapsed().as_secs_f64() / 1e6
 }
 
-/// Runs `f` over `rays` repeatedly for at least a second of this thread's CPU time.
+/// Runs `f` over `rays` repeatedly for at least `seconds` of this thread's CPU
+/// time (one pass with `ONE_PASS`: callgrind collects inside this function).
 #[inline(never)]
-fn measure(rays: &[Ray], mut f: impl FnMut(&Ray, &mut RayStats) -> bool) -> Measured {
+fn measure(rays: &[Ray], seconds: f64, mut f: impl FnMut(&Ray, &mut RayStats) -> bool) -> Measured {
     let (wall, cpu) = (Instant::now(), thread_cpu_ns());
     let elapsed = || match (cpu, thread_cpu_ns()) {
         (Some(a), Some(b)) => (b - a) as f64 * 1e-9,
@@ -132,7 +161,7 @@ fn measure(rays: &[Ray], mut f: impl FnMut(&Ray, &mut RayStats) -> bool) -> Meas
     };
     let (mut traced, mut hits) = (0u64, 0u64);
     let mut stats = RayStats::default();
-    let min_seconds = if std::env::var_os("ONE_PASS").is_some() { 0.0 } else { 1.0 };
+    let min_seconds = if one_pass() { 0.0 } else { seconds };
     while traced == 0 || elapsed() < min_seconds {
         for r in rays {
             hits += u64::from(f(r, &mut stats));
@@ -148,17 +177,66 @@ fn measure(rays: &[Ray], mut f: impl FnMut(&Ray, &mut RayStats) -> bool) -> Meas
     }
 }
 
-fn report(kind: &str, m: &Measured, all_threads: f64, hit_word: &str) {
-    println!(
-        "  {kind:<10} {:6.2} Mrays/s  ({:4.1}% {hit_word}; {:5.1} nodes, {:5.1} primitive tests per ray); \
-         {all_threads:6.2} on {} threads ({:.2}×)",
-        m.mrays,
-        100.0 * m.hit_fraction,
-        m.nodes_per_ray,
-        m.tests_per_ray,
-        rayon::current_num_threads(),
-        all_threads / m.mrays
-    );
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    if v.is_empty() { 0.0 } else { v[v.len() / 2] }
+}
+
+/// What a kind of ray asks: the closest hit, or whether anything lies before `t_max`.
+#[derive(Clone, Copy, PartialEq)]
+enum Query {
+    Closest,
+    Any(f32),
+}
+
+/// obvhs's CWBVH over the same triangles, theirs in leaf order (as its examples
+/// lay them out for speed).
+struct Obvhs {
+    bvh: CwBvh,
+    triangles: Vec<RtTriangle>,
+}
+
+impl Obvhs {
+    fn new(mesh: &common::scene::Mesh) -> Self {
+        let v = |i: u32| {
+            let p = mesh.positions[i as usize];
+            Vec3A::new(p.x, p.y, p.z)
+        };
+        let tris: Vec<obvhs::triangle::Triangle> = mesh
+            .triangles
+            .iter()
+            .map(|&[a, b, c]| obvhs::triangle::Triangle { v0: v(a), v1: v(b), v2: v(c) })
+            .collect();
+        let bvh = obvhs::cwbvh::builder::build_cwbvh_from_tris(
+            &tris,
+            obvhs::BvhBuildParams::medium_build(),
+            &mut Duration::default(),
+        );
+        let triangles = bvh.primitive_indices.iter().map(|&i| RtTriangle::from(&tris[i as usize])).collect();
+        Self { bvh, triangles }
+    }
+
+    #[inline(always)]
+    fn trace(&self, r: &Ray, query: Query) -> bool {
+        let o = Vec3A::new(r.origin.x, r.origin.y, r.origin.z);
+        let d = Vec3A::new(r.dir.x, r.dir.y, r.dir.z);
+        match query {
+            Query::Closest => {
+                let mut hit = obvhs::ray::RayHit::none();
+                self.bvh
+                    .ray_traverse(obvhs::ray::Ray::new_inf(o, d), &mut hit, |ray, id| self.triangles[id].intersect(ray))
+            }
+            Query::Any(t_max) => !self
+                .bvh
+                .ray_traverse_miss(obvhs::ray::Ray::new(o, d, 0.0, t_max), |ray, id| self.triangles[id].intersect(ray)),
+        }
+    }
+}
+
+/// Writes `values` as little-endian f32 to `path`.
+fn write_f32(path: &Path, values: impl Iterator<Item = f32>) -> Result<(), String> {
+    let bytes: Vec<u8> = values.flat_map(f32::to_le_bytes).collect();
+    std::fs::write(path, bytes).map_err(|e| format!("{}: {e}", path.display()))
 }
 
 fn main() -> Result<(), String> {
@@ -168,7 +246,7 @@ fn main() -> Result<(), String> {
     });
     let model = scene::obj::load(&path, &mut Vec::new()).map_err(|e| e.to_string())?;
     let mut mesh = model.mesh;
-    for _ in 0..std::env::var("SUBDIVIDE").ok().and_then(|v| v.parse().ok()).unwrap_or(0) {
+    for _ in 0..env_or("SUBDIVIDE", 0) {
         mesh = subdivide(&mesh);
     }
     let triangles = mesh.triangles.len();
@@ -203,9 +281,20 @@ fn main() -> Result<(), String> {
 
     let leaf_sizes: Vec<usize> = match std::env::var("LEAF") {
         Ok(v) => v.split(',').filter_map(|x| x.parse().ok()).collect(),
-        Err(_) => vec![1, 2, 4, 8],
+        Err(_) => vec![4],
     };
-    let count: usize = std::env::var("RAYS").ok().and_then(|v| v.parse().ok()).unwrap_or(1_000_000);
+    let count: usize = env_or("RAYS", 1_000_000);
+    let (rounds, seconds) = (env_or("ROUNDS", 3usize).max(1), env_or("MEASURE_SECONDS", 0.5f64));
+    let threads = env_or("THREADS", 1usize) != 0 && !one_pass();
+    let only: Vec<String> =
+        std::env::var("ONLY").map(|v| v.split(',').map(str::to_owned).collect()).unwrap_or_default();
+    let wanted = |kind: &str| only.is_empty() || only.iter().any(|o| o == kind);
+    let peer = (std::env::var("PEERS").as_deref() != Ok("none")).then(|| {
+        let start = Instant::now();
+        let p = Obvhs::new(&mesh);
+        println!("obvhs: CWBVH built in {:.3} s, {} nodes", start.elapsed().as_secs_f64(), p.bvh.nodes.len());
+        p
+    });
     for leaf_size in leaf_sizes {
         let options = BvhOptions { leaf_size };
         let start = Instant::now();
@@ -270,24 +359,85 @@ fn main() -> Result<(), String> {
             summary.nodes,
             summary.bytes as f64 / triangles as f64
         );
-        let only = std::env::var("ONLY").unwrap_or_default();
-        if only.is_empty() || only == "primary" {
-            let closest = |r: &Ray, s: &mut RayStats| bvh.intersect(r, f32::INFINITY, s).is_some();
-            report("primary", &measure(&primary, closest), measure_parallel(&primary, closest), "hit");
-            let m = measure(&primary_close, closest);
-            report("close-up", &m, measure_parallel(&primary_close, closest), "hit");
+        let kinds: [(&str, &[Ray], Query, &str); 5] = [
+            ("primary", &primary, Query::Closest, "hit"),
+            ("close-up", &primary_close, Query::Closest, "hit"),
+            ("random", &random, Query::Closest, "hit"),
+            ("shadow", &shadow, Query::Any(1.0), "blocked"),
+            ("shadow-rnd", &shadow_random, Query::Any(1.0), "blocked"),
+        ];
+        if let Some(dir) = std::env::var("WRITE_RAYS").ok().filter(|d| !d.is_empty()) {
+            let dir = PathBuf::from(dir);
+            std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+            write_f32(&dir.join("vertices.f32"), mesh.positions.iter().flat_map(|p| p.to_array()))?;
+            let indices: Vec<u8> = mesh.triangles.iter().flatten().flat_map(|i| i.to_le_bytes()).collect();
+            std::fs::write(dir.join("indices.u32"), indices).map_err(|e| e.to_string())?;
+            for (kind, rays, query, _) in &kinds {
+                let t_max = match query {
+                    Query::Closest => f32::INFINITY,
+                    Query::Any(t) => *t,
+                };
+                let values = rays.iter().flat_map(|r| [r.origin.to_array(), r.dir.to_array(), [t_max, 0.0, 0.0]]);
+                let values = values.flatten().enumerate().filter(|(i, _)| i % 9 < 7).map(|(_, x)| x);
+                write_f32(&dir.join(format!("{kind}.f32")), values)?;
+            }
+            println!("rays written to {}", dir.display());
         }
-        if only.is_empty() || only == "random" {
-            let closest = |r: &Ray, s: &mut RayStats| bvh.intersect(r, f32::INFINITY, s).is_some();
-            report("random", &measure(&random, closest), measure_parallel(&random, closest), "hit");
-        }
-        if only.is_empty() || only == "shadow" {
-            let any = |r: &Ray, s: &mut RayStats| bvh.occluded(r, 1.0, s);
-            report("shadow", &measure(&shadow, any), measure_parallel(&shadow, any), "blocked");
-        }
-        if only.is_empty() || only == "shadow-rnd" {
-            let any = |r: &Ray, s: &mut RayStats| bvh.occluded(r, 1.0, s);
-            report("shadow-rnd", &measure(&shadow_random, any), measure_parallel(&shadow_random, any), "blocked");
+        let n_threads = rayon::current_num_threads();
+        for (kind, rays, query, hit_word) in kinds {
+            if !wanted(kind) {
+                continue;
+            }
+            let ours = |r: &Ray, s: &mut RayStats| match query {
+                Query::Closest => bvh.intersect(r, f32::INFINITY, s).is_some(),
+                Query::Any(t_max) => bvh.occluded(r, t_max, s),
+            };
+            let theirs = |r: &Ray, _: &mut RayStats| peer.as_ref().is_some_and(|p| p.trace(r, query));
+            let (mut a, mut b, mut first) = (Vec::new(), Vec::new(), None);
+            for _ in 0..if one_pass() { 1 } else { rounds } {
+                if std::env::var_os("ONLY_PEER").is_none() {
+                    let m = measure(rays, seconds, ours);
+                    first.get_or_insert(m);
+                    a.push(m.mrays);
+                }
+                if peer.is_some() && std::env::var_os("ONLY_OURS").is_none() {
+                    b.push(measure(rays, seconds, theirs).mrays);
+                }
+            }
+            let m = first.unwrap_or(Measured { mrays: 0.0, hit_fraction: 0.0, nodes_per_ray: 0.0, tests_per_ray: 0.0 });
+            let peer_ran = !b.is_empty();
+            let (ours_1, theirs_1) = (median(a), median(b));
+            println!(
+                "  {kind:<10} {ours_1:6.2} Mrays/s  ({:4.1}% {hit_word}; {:5.1} nodes, {:5.1} primitive tests per ray; {} rays)",
+                100.0 * m.hit_fraction,
+                m.nodes_per_ray,
+                m.tests_per_ray,
+                rays.len(),
+            );
+            println!("RESULT {kind} ours 1 {ours_1:.3}");
+            if peer_ran {
+                println!("  {:<10} {theirs_1:6.2} Mrays/s obvhs (ours / obvhs {:.2})", "", ours_1 / theirs_1);
+                println!("RESULT {kind} obvhs 1 {theirs_1:.3}");
+            }
+            if threads {
+                let (mut a, mut b) = (Vec::new(), Vec::new());
+                for _ in 0..rounds {
+                    a.push(measure_parallel(rays, seconds, ours));
+                    if peer.is_some() {
+                        b.push(measure_parallel(rays, seconds, theirs));
+                    }
+                }
+                let (ours_n, theirs_n) = (median(a), median(b));
+                print!("  {:<10} {ours_n:6.2} Mrays/s on {n_threads} threads ({:.2}×)", "", ours_n / ours_1);
+                if peer.is_some() {
+                    print!("; obvhs {theirs_n:6.2} (ours / obvhs {:.2})", ours_n / theirs_n);
+                    println!();
+                    println!("RESULT {kind} obvhs {n_threads} {theirs_n:.3}");
+                } else {
+                    println!();
+                }
+                println!("RESULT {kind} ours {n_threads} {ours_n:.3}");
+            }
         }
     }
     Ok(())
