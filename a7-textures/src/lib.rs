@@ -47,11 +47,11 @@ pub mod textured;
 use a5_shadows_reflect::WhittedFlags;
 use a6_refract::Glass;
 use common::cli::{Stage, StageOutput};
-use common::suite::{Grading, SuiteEntry};
 use common::render::RenderOptions;
 use common::scene::Scene;
 use common::scene::summary::Feature;
 use common::scene::texture::TextureFilter;
+use common::suite::{Grading, SuiteEntry};
 
 use crate::options::TextureOptions;
 use crate::texture_set::TextureSet;

@@ -270,7 +270,7 @@ pub fn write_handout(root: &Path, stage: usize, out: &Path) -> Result<HandoutSum
         } else if rel == Path::new("tests/Cargo.toml") {
             text = tests_manifest(&text, &later, &dropped);
         } else if rel == Path::new("tests/src/lib.rs") {
-            text = without_modules(&text, &dropped);
+            text = without_modules(&text, &tests_dir.join("src"), &dropped);
         } else if first == stage_dir && path.extension().is_some_and(|e| e == "rs") {
             let n = fences(&text).map_err(|m| format!("{}: {m}", path.display()))?.len();
             if n > 0 {
@@ -298,27 +298,36 @@ pub fn write_handout(root: &Path, stage: usize, out: &Path) -> Result<HandoutSum
 }
 
 /// The files of the tests crate that use a stage after `stage`, directly or through a
-/// module of `tests/src/` that does (the crate's `lib.rs` itself is kept).
+/// module of `tests/src/` that does (the crate's `lib.rs` itself is kept). A module is
+/// a file `src/NAME.rs` or a directory `src/NAME/`: all its files go together.
 fn tests_files_to_drop(tests_dir: &Path, stage: usize) -> Result<Vec<PathBuf>, String> {
     let files: Vec<PathBuf> =
         files_under(tests_dir)?.into_iter().filter(|p| p.extension().is_some_and(|e| e == "rs")).collect();
     let texts: Vec<(PathBuf, String)> =
         files.iter().map(|p| read(p).map(|t| (p.clone(), t))).collect::<Result<_, _>>()?;
-    // Modules of the library (tests/src/NAME.rs) and the stage each needs.
     let src = tests_dir.join("src");
-    let mut modules: BTreeMap<String, usize> = texts
-        .iter()
-        .filter(|(p, _)| p.parent() == Some(src.as_path()) && !p.ends_with("lib.rs"))
-        .filter_map(|(p, t)| p.file_stem().map(|s| (s.to_string_lossy().into_owned(), stage_used(t))))
-        .collect();
+    let module_of = |p: &Path| library_module(&src, p);
+    // Modules of the library and the stage each needs: the latest any of its files names.
+    let mut modules: BTreeMap<String, usize> = BTreeMap::new();
+    for (p, t) in &texts {
+        if let Some(m) = module_of(p) {
+            let need = modules.entry(m).or_insert(0);
+            *need = (*need).max(stage_used(t));
+        }
+    }
     // A module that uses another (`crate::stress`) needs what that one needs.
     for _ in 0..modules.len() {
         let snapshot = modules.clone();
-        for (p, t) in texts.iter().filter(|(p, _)| p.parent() == Some(src.as_path())) {
-            let Some(name) = p.file_stem().map(|s| s.to_string_lossy().into_owned()) else { continue };
-            if let Some(need) = modules.get(&name).copied() {
-                let via = snapshot.iter().filter(|(m, _)| **m != name && mentions(t, m)).map(|(_, s)| *s).max();
-                modules.insert(name, need.max(via.unwrap_or(0)));
+        for (p, t) in &texts {
+            let Some(name) = module_of(p) else { continue };
+            let via = snapshot
+                .iter()
+                .filter(|(m, _)| **m != name && (mentions(t, &format!("crate::{m}")) || uses_module(t, "crate", m)))
+                .map(|(_, s)| *s)
+                .max()
+                .unwrap_or(0);
+            if let Some(need) = modules.get_mut(&name) {
+                *need = (*need).max(via);
             }
         }
     }
@@ -327,30 +336,41 @@ fn tests_files_to_drop(tests_dir: &Path, stage: usize) -> Result<Vec<PathBuf>, S
         if p.ends_with("src/lib.rs") {
             continue;
         }
-        let own = stage_used(t);
-        let in_lib = p.parent() == Some(src.as_path());
-        let via = modules
-            .iter()
-            .filter(|(m, _)| {
-                let own_module = in_lib && p.file_stem().is_some_and(|s| s.to_string_lossy() == m.as_str());
-                !own_module
-                    && (mentions(t, &format!("tests::{m}"))
-                        || in_lib && mentions(t, &format!("crate::{m}"))
-                        || uses_module(t, m))
-            })
-            .map(|(_, s)| *s)
-            .max()
-            .unwrap_or(0);
-        if own.max(via) > stage {
+        let need = match module_of(p) {
+            Some(m) => modules.get(&m).copied().unwrap_or(0),
+            // Tests, benches, examples and binaries: what they name and the modules they use.
+            None => {
+                let via = modules
+                    .iter()
+                    .filter(|(m, _)| mentions(t, &format!("tests::{m}")) || uses_module(t, "tests", m))
+                    .map(|(_, s)| *s)
+                    .max()
+                    .unwrap_or(0);
+                stage_used(t).max(via)
+            }
+        };
+        if need > stage {
             drop.push(p.clone());
         }
     }
     Ok(drop)
 }
 
-/// Whether `text` imports module `m` of the tests library in a `use tests::{…}` list.
-fn uses_module(text: &str, m: &str) -> bool {
-    text.match_indices("use tests::{").any(|(i, _)| {
+/// The library module (`src/NAME.rs` or a file under `src/NAME/`) a file of the
+/// tests crate belongs to; `None` for `lib.rs`, binaries and files outside `src/`.
+fn library_module(src: &Path, file: &Path) -> Option<String> {
+    let rel = file.strip_prefix(src).ok()?;
+    let first = rel.components().next()?.as_os_str().to_string_lossy().into_owned();
+    match first.as_str() {
+        "lib.rs" | "bin" => None,
+        _ => Some(first.strip_suffix(".rs").unwrap_or(&first).to_string()),
+    }
+}
+
+/// Whether `text` imports module `m` of the tests library in a `use tests::{…}` (or,
+/// inside the library, `use crate::{…}`) list.
+fn uses_module(text: &str, krate: &str, m: &str) -> bool {
+    text.match_indices(&format!("use {krate}::{{")).any(|(i, _)| {
         let rest = &text[i..];
         let list = &rest[..rest.find('}').unwrap_or(rest.len())];
         mentions(list, m)
@@ -419,12 +439,8 @@ fn tests_manifest(text: &str, later: &[&str], dropped: &[PathBuf]) -> String {
 }
 
 /// The tests library's `lib.rs` without the `pub mod` lines of dropped modules.
-fn without_modules(text: &str, dropped: &[PathBuf]) -> String {
-    let names: Vec<String> = dropped
-        .iter()
-        .filter(|p| p.parent().is_some_and(|d| d.ends_with("tests/src")))
-        .filter_map(|p| p.file_stem().map(|s| s.to_string_lossy().into_owned()))
-        .collect();
+fn without_modules(text: &str, src: &Path, dropped: &[PathBuf]) -> String {
+    let names: Vec<String> = dropped.iter().filter_map(|p| library_module(src, p)).collect();
     text.lines().filter(|l| !names.iter().any(|n| l.trim() == format!("pub mod {n};"))).fold(
         String::new(),
         |mut s, l| {
@@ -483,6 +499,18 @@ mod tests {
         assert_eq!(stage_number("a4").unwrap(), 4);
         assert_eq!(stage_number("a6-refract").unwrap(), 6);
         assert!(stage_number("a8").is_err());
+    }
+
+    #[test]
+    fn a_directory_module_goes_with_its_files() {
+        let src = Path::new("/w/tests/src");
+        assert_eq!(library_module(src, Path::new("/w/tests/src/gallery/stages.rs")).as_deref(), Some("gallery"));
+        assert_eq!(library_module(src, Path::new("/w/tests/src/stress.rs")).as_deref(), Some("stress"));
+        assert_eq!(library_module(src, Path::new("/w/tests/src/bin/gallery.rs")), None);
+        assert_eq!(library_module(src, Path::new("/w/tests/src/lib.rs")), None);
+        let lib = "pub mod gallery;\npub mod stress;\n";
+        let dropped = [PathBuf::from("/w/tests/src/gallery/stages.rs")];
+        assert_eq!(without_modules(lib, src, &dropped), "pub mod stress;\n");
     }
 
     #[test]
