@@ -293,3 +293,38 @@ fn geometry_features_that_cannot_be_honoured_are_errors() {
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     assert!(stderr(&o).contains("m.smf:4") && stderr(&o).contains("rot"), "{}", stderr(&o));
 }
+
+/// A render that needs more memory than the machine has (or `--max-memory` allows) is
+/// refused before it allocates: exit 1 and a message with the size, the need and the
+/// limit, never the allocator's abort (exit 134).
+#[test]
+fn renders_too_big_for_memory_are_refused() {
+    let dir = scratch("memory");
+    let nff = dir.join("huge.nff");
+    std::fs::write(
+        &nff,
+        "v\nfrom 0 0 5\nat 0 0 0\nup 0 1 0\nangle 40\nhither 1\nresolution 99999999 99999999\nb 0 0 0\nf 1 0 0 1 0 0 0 0\ns 0 0 0 1\n",
+    )
+    .unwrap();
+    let out = dir.join("out.png");
+    let o = run(&[nff.to_str().unwrap(), "-o", out.to_str().unwrap(), "--quiet"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("99999999×99999999 needs 120 PB for the image (280 PB in all)"), "{err}");
+    assert!(err.contains("this machine has") || err.contains("--max-memory is"), "{err}");
+
+    // The cap is the user's when given: a 512² render needs about 7 MB.
+    let size = ["--size", "512x512", "-o", out.to_str().unwrap(), "--quiet"];
+    let o = run(&[&size[..], &["--max-memory", "5MB"]].concat());
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("512×512 needs 3.1 MB for the image (7.3 MB in all); --max-memory is 5.0 MB"), "{err}");
+    assert!(!out.exists(), "nothing is written");
+    let o = run(&[&size[..], &["--max-memory", "8MB"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    // A tile of a huge frame needs only its own pixels.
+    let o = run(&["--size", "100000x100000", "--region", "0,0,32,32", "-o", out.to_str().unwrap(), "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = run(&["--max-memory", "lots"]);
+    assert_eq!(o.status.code(), Some(2), "a bad size is a usage error");
+}

@@ -38,6 +38,7 @@ use rayon::prelude::*;
 use common::color::Rgb;
 use common::image::{Channel, Image};
 use common::math::Vec2;
+use common::memory::Need;
 use common::render::{CameraSample, ImageSampler, Region, SampledImage};
 use common::stats::RayStats;
 
@@ -119,6 +120,16 @@ impl Adaptive {
 }
 
 impl ImageSampler for Adaptive {
+    /// The finest grid's points (colour, traced flag, two counts and the wanted
+    /// flag: 22 bytes each) and three 8-byte counts a pixel.
+    fn memory_needs(&self, region: Region) -> Vec<Need> {
+        let scale = 1u64 << self.max_level.min(MAX_LEVEL);
+        let side = |n: u32| u64::from(n).saturating_mul(scale).saturating_add(1);
+        let points = side(region.width()).saturating_mul(side(region.height()));
+        let pixels = u64::from(region.width()) * u64::from(region.height());
+        vec![Need::of("the adaptive grid", points, 22), Need::of("the adaptive counts", pixels, 24)]
+    }
+
     fn render_region<T>(
         &self,
         width: u32,

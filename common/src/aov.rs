@@ -15,19 +15,20 @@
 //!   pixel's samples spawned, summing to the render's reflection and refraction
 //!   counts: a5's recursion and its weight cut-off show where the ray tree grows.
 //!
-//! Depth, normal and id come from a separate ray through each pixel centre, traced
-//! only when asked for, so a render without AOVs pays nothing for them; density,
-//! cost and tree are counted by the sampler itself, from the render's own rays.
+//! Every AOV comes from the render's own rays, never from a second pass: depth,
+//! normal and id from the primary hit of the camera sample nearest each pixel's
+//! centre ([`NearestSampleHits`]: the centre ray itself where the sampler traces
+//! one), recorded only when asked for; density, cost and tree are counted by the
+//! sampler itself.
 
 use std::path::{Path, PathBuf};
+use std::sync::{Mutex, PoisonError};
 
-use rayon::prelude::*;
-
-use crate::camera::Camera;
+use crate::camera::CameraSample;
 use crate::image::{Channel, Image, ImageError};
-use crate::math::Vec3;
-use crate::render::{Aggregate, Region, World};
-use crate::stats::RayStats;
+use crate::math::{Vec2, Vec3};
+use crate::ray::Hit;
+use crate::render::Region;
 
 /// Which AOVs to produce.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -70,6 +71,12 @@ impl AovSet {
         Ok(set)
     }
 
+    /// True when an AOV of the primary hit (depth, normal or id) is requested.
+    #[must_use]
+    pub fn wants_primary_hits(&self) -> bool {
+        self.depth || self.normal || self.id
+    }
+
     /// True when no AOV is requested.
     #[must_use]
     pub fn is_empty(&self) -> bool {
@@ -95,39 +102,6 @@ pub struct AovBuffers {
 }
 
 impl AovBuffers {
-    /// Traces one ray through every pixel centre and records the requested AOVs
-    /// (all but `density` and `cost`, which the sampler counts).
-    pub fn render<A: Aggregate>(set: &AovSet, camera: &Camera, world: &World<'_, A>) -> Self {
-        Self::render_region(set, camera, world, Region::full(camera.width(), camera.height()))
-    }
-
-    /// [`AovBuffers::render`] for the pixels of `region` only (the buffers are the
-    /// region's size).
-    pub fn render_region<A: Aggregate>(set: &AovSet, camera: &Camera, world: &World<'_, A>, region: Region) -> Self {
-        if !(set.depth || set.normal || set.id) {
-            return Self::default();
-        }
-        let (w, h) = (region.width(), region.height());
-        let samples: Vec<(f32, Vec3, f32)> = (0..w * h)
-            .into_par_iter()
-            .map(|i| {
-                let ray = camera.ray((region.x0 + i % w) as f32, (region.y0 + i / w) as f32);
-                match world.intersect(&ray, &mut RayStats::default()) {
-                    Some(hit) => (hit.t, hit.geometric_normal, hit.object as f32),
-                    None => (f32::INFINITY, Vec3::ZERO, -1.0),
-                }
-            })
-            .collect();
-        Self {
-            depth: set.depth.then(|| Channel::from_pixels(w, h, samples.iter().map(|s| s.0).collect())),
-            normal: set.normal.then(|| Image::from_pixels(w, h, samples.iter().map(|s| s.1).collect())),
-            id: set.id.then(|| Channel::from_pixels(w, h, samples.iter().map(|s| s.2).collect())),
-            density: None,
-            cost: None,
-            tree: None,
-        }
-    }
-
     /// Writes each AOV to `<output stem>.<name>.exr` beside `output`, returning the paths.
     ///
     /// # Errors
@@ -155,6 +129,172 @@ impl AovBuffers {
     }
 }
 
+/// The depth, normal and id AOVs of a render, filled from the primary hits of its own
+/// camera samples through a [`NearestSampleHits`] recorder (no second pass).
+pub struct PrimaryHitAovs {
+    region: Region,
+    set: AovSet,
+    /// Per pixel, where the sample recorded so far lies ([`Offset::NONE`] before any).
+    offsets: Vec<Offset>,
+    depth: Vec<f32>,
+    normal: Vec<Vec3>,
+    id: Vec<f32>,
+}
+
+/// A recorded sample relative to its pixel's centre: what the next one is ranked against.
+#[derive(Clone, Copy, Debug)]
+struct Offset {
+    dx: f32,
+    dy: f32,
+    lens: Vec2,
+}
+
+impl Offset {
+    /// No sample yet (infinitely far from the centre).
+    const NONE: Self = Self { dx: f32::INFINITY, dy: 0.0, lens: Vec2::ZERO };
+
+    #[inline]
+    fn distance2(&self) -> f32 {
+        self.dx * self.dx + self.dy * self.dy
+    }
+
+    /// Whether `self` ranks before `other`: nearer the centre; equally near, by row,
+    /// column and lens point (a total order on distinct samples, so the winner does
+    /// not depend on the order threads deliver the samples in).
+    #[inline]
+    fn before(&self, other: &Self) -> bool {
+        let (d, e) = (self.distance2(), other.distance2());
+        if d != e {
+            return d < e;
+        }
+        self.tie_before(other)
+    }
+
+    /// [`Offset::before`] for samples equally near the centre (rare: kept out of line).
+    #[inline(never)]
+    fn tie_before(&self, other: &Self) -> bool {
+        let key = |o: &Self| [o.dy, o.dx, o.lens.y, o.lens.x];
+        let (a, b) = (key(self), key(other));
+        a.iter().zip(&b).map(|(p, q)| p.total_cmp(q)).find(|o| o.is_ne()) == Some(std::cmp::Ordering::Less)
+    }
+}
+
+impl PrimaryHitAovs {
+    /// Empty AOVs (every pixel a miss) for the pixels of `region`, holding only what
+    /// `set` asks for.
+    #[must_use]
+    pub fn new(region: Region, set: &AovSet) -> Self {
+        let n = region.width() as usize * region.height() as usize;
+        let sized = |wanted: bool| if wanted { n } else { 0 };
+        Self {
+            region,
+            set: *set,
+            offsets: vec![Offset::NONE; n],
+            depth: vec![f32::INFINITY; sized(set.depth)],
+            normal: vec![Vec3::ZERO; sized(set.normal)],
+            id: vec![-1.0; sized(set.id)],
+        }
+    }
+
+    /// A recorder the render's threads offer their primary hits to.
+    pub fn recorder(&mut self) -> NearestSampleHits<'_> {
+        let w = (self.region.width() as usize).max(1);
+        // An AOV not asked for has no pixels, hence no rows: its row slices are empty.
+        let (mut depth, mut normal, mut id) =
+            (self.depth.chunks_mut(w), self.normal.chunks_mut(w), self.id.chunks_mut(w));
+        let rows = self
+            .offsets
+            .chunks_mut(w)
+            .map(|offsets| {
+                Mutex::new(Row {
+                    offsets,
+                    depth: depth.next().unwrap_or_default(),
+                    normal: normal.next().unwrap_or_default(),
+                    id: id.next().unwrap_or_default(),
+                })
+            })
+            .collect();
+        NearestSampleHits { region: self.region, rows }
+    }
+
+    /// The AOVs recorded.
+    #[must_use]
+    pub fn into_buffers(self) -> AovBuffers {
+        let (w, h) = (self.region.width(), self.region.height());
+        AovBuffers {
+            depth: self.set.depth.then(|| Channel::from_pixels(w, h, self.depth)),
+            normal: self.set.normal.then(|| Image::from_pixels(w, h, self.normal)),
+            id: self.set.id.then(|| Channel::from_pixels(w, h, self.id)),
+            ..AovBuffers::default()
+        }
+    }
+}
+
+/// One row of [`PrimaryHitAovs`] (its unrequested AOVs empty).
+struct Row<'a> {
+    offsets: &'a mut [Offset],
+    depth: &'a mut [f32],
+    normal: &'a mut [Vec3],
+    id: &'a mut [f32],
+}
+
+/// Records, for each pixel, the primary hit of the camera sample nearest its centre.
+///
+/// A sample at image-plane point (x, y) belongs to pixel (⌊x + ½⌋, ⌊y + ½⌋), the
+/// pixel whose half-open square [j − ½, j + ½) × [k − ½, k + ½) holds it: a centre
+/// ray is its own pixel's, a4's shared corner (j − ½, k − ½) is pixel (j, k)'s. Of a
+/// pixel's samples the nearest to its centre wins; equally near ones are ordered by
+/// their point and then their lens point, so the choice is the same in whatever
+/// order threads deliver the samples (the AOVs are as deterministic as the image).
+///
+/// In a `--region` render, a pixel on the region's border can miss a sample that a
+/// neighbour outside the region would have traced into its square (filters wider than
+/// a pixel, a4's adaptive edge points): there its AOVs may come from another sample
+/// than in the full render, as its density does. Inside, and everywhere for samplers
+/// that keep to the pixel's own square, they are the full render's.
+pub struct NearestSampleHits<'a> {
+    region: Region,
+    /// One lock per row of the region: the samplers work row by row, so a lock is
+    /// almost never contended.
+    rows: Vec<Mutex<Row<'a>>>,
+}
+
+impl NearestSampleHits<'_> {
+    /// Offers the primary hit of `sample`; it is kept when the sample is the nearest
+    /// to its pixel's centre so far (pixels outside the region are not recorded).
+    #[inline]
+    pub fn offer(&self, sample: CameraSample, hit: Option<&Hit>) {
+        let (x, y) = (sample.x + 0.5, sample.y + 0.5);
+        // ⌊x + ½⌋ by truncation, for x + ½ ≥ 0 (points before the image's first row or
+        // column belong to no pixel; huge ones saturate and fall outside the region).
+        if !(x >= 0.0 && y >= 0.0) {
+            return;
+        }
+        let (j, k) = (x as u32, y as u32);
+        if !self.region.contains(j, k) {
+            return;
+        }
+        let offset = Offset { dx: sample.x - j as f32, dy: sample.y - k as f32, lens: sample.lens };
+        let i = (j - self.region.x0) as usize;
+        let mut row = self.rows[(k - self.region.y0) as usize].lock().unwrap_or_else(PoisonError::into_inner);
+        if !offset.before(&row.offsets[i]) {
+            return;
+        }
+        row.offsets[i] = offset;
+        let (t, normal, id) =
+            hit.map_or((f32::INFINITY, Vec3::ZERO, -1.0), |h| (h.t, h.geometric_normal, h.object as f32));
+        if let Some(d) = row.depth.get_mut(i) {
+            *d = t;
+        }
+        if let Some(n) = row.normal.get_mut(i) {
+            *n = normal;
+        }
+        if let Some(o) = row.id.get_mut(i) {
+            *o = id;
+        }
+    }
+}
+
 /// `out.png` + `depth` → `out.depth.exr`.
 #[must_use]
 pub fn aov_path(output: &Path, name: &str) -> PathBuf {
@@ -175,6 +315,89 @@ mod tests {
         assert!(AovSet::parse("tree").unwrap().tree);
         assert!(AovSet::parse("").unwrap().is_empty());
         assert!(AovSet::parse("depth,colour").unwrap_err().contains("unknown AOV `colour`"));
+    }
+
+    fn hit(t: f32, object: u32) -> Hit {
+        let (point, z) = (Vec3::ZERO, Vec3::Z);
+        let uv = crate::math::Vec2::ZERO;
+        Hit {
+            t,
+            point,
+            point_error: point,
+            geometric_normal: z,
+            shading_normal: z,
+            front_face: true,
+            uv,
+            object,
+            primitive: 0,
+            material: 0,
+        }
+    }
+
+    /// Records the samples in the given order and returns the depth AOV.
+    fn depths(region: Region, offers: &[(CameraSample, Option<Hit>)]) -> Vec<f32> {
+        let mut aovs = PrimaryHitAovs::new(region, &AovSet { depth: true, ..AovSet::default() });
+        let record = aovs.recorder();
+        for (s, h) in offers {
+            record.offer(*s, h.as_ref());
+        }
+        drop(record);
+        aovs.into_buffers().depth.unwrap().pixels().to_vec()
+    }
+
+    #[test]
+    fn the_sample_nearest_the_centre_wins_in_any_order() {
+        let region = Region::full(2, 1);
+        let offers = [
+            (CameraSample::at(0.3, 0.2), Some(hit(3.0, 0))),
+            (CameraSample::at(0.0, 0.0), Some(hit(1.0, 0))), // pixel 0's centre
+            (CameraSample::at(-0.4, 0.4), None),
+            (CameraSample::at(1.2, 0.0), Some(hit(5.0, 1))), // pixel 1's only sample
+        ];
+        assert_eq!(depths(region, &offers), [1.0, 5.0]);
+        let mut reversed = offers;
+        reversed.reverse();
+        assert_eq!(depths(region, &reversed), [1.0, 5.0]);
+        // Pixel 0 without its centre: the miss at distance 0.57 loses to 0.36.
+        assert_eq!(depths(region, &offers[2..]), [f32::INFINITY, 5.0]);
+        assert_eq!(depths(region, &[offers[0], offers[2]]), [3.0, f32::INFINITY]);
+    }
+
+    #[test]
+    fn equally_near_samples_are_chosen_by_position_not_arrival() {
+        // Four corners of pixel (0, 0) at the same distance: the top-left one, the only
+        // one of them inside the pixel's half-open square, is its own.
+        let corners = [(-0.5f32, -0.5f32), (0.5, -0.5), (-0.5, 0.5), (0.5, 0.5)];
+        let offers: Vec<_> =
+            corners.iter().enumerate().map(|(i, &(x, y))| (CameraSample::at(x, y), Some(hit(i as f32, 0)))).collect();
+        assert_eq!(depths(Region::full(1, 1), &offers), [0.0]);
+        // Two samples equally near the centre inside the square: the upper one, then
+        // the left one, whichever comes first.
+        let a = (CameraSample::at(0.25, -0.25), Some(hit(7.0, 0)));
+        let b = (CameraSample::at(-0.25, 0.25), Some(hit(8.0, 0)));
+        let c = (CameraSample::at(-0.25, -0.25), Some(hit(9.0, 0)));
+        assert_eq!(depths(Region::full(1, 1), &[a, b, c]), [9.0]);
+        assert_eq!(depths(Region::full(1, 1), &[b, a]), [7.0]);
+        assert_eq!(depths(Region::full(1, 1), &[a, b]), [7.0]);
+    }
+
+    #[test]
+    fn a_region_records_its_own_pixels_only() {
+        let region = Region { x0: 1, y0: 1, x1: 2, y1: 3 };
+        let offers = [
+            (CameraSample::at(0.0, 1.0), Some(hit(1.0, 0))),
+            (CameraSample::at(1.0, 1.0), Some(hit(2.0, 0))),
+            (CameraSample::at(1.0, 2.4), Some(hit(3.0, 0))),
+            (CameraSample::at(1.0, 3.0), Some(hit(4.0, 0))),
+        ];
+        assert_eq!(depths(region, &offers), [2.0, 3.0]);
+        let set = AovSet { normal: true, id: true, ..AovSet::default() };
+        let mut aovs = PrimaryHitAovs::new(region, &set);
+        aovs.recorder().offer(offers[1].0, offers[1].1.as_ref());
+        let b = aovs.into_buffers();
+        assert_eq!(b.id.unwrap().pixels(), [0.0, -1.0]);
+        assert_eq!(b.normal.unwrap().pixels(), [Vec3::Z, Vec3::ZERO]);
+        assert!(b.depth.is_none() && b.density.is_none());
     }
 
     #[test]

@@ -179,6 +179,10 @@ pub struct RenderArgs {
     /// for `assemble`.
     #[arg(long, value_parser = Region::parse, value_name = "X0,Y0,X1,Y1")]
     pub region: Option<Region>,
+    /// The most memory the render may use (e.g. 8G, 512MB, 1.5GiB; default: what the
+    /// machine has). A render that needs more is refused before it starts.
+    #[arg(long, value_parser = crate::memory::parse_bytes, value_name = "SIZE")]
+    pub max_memory: Option<u64>,
     /// No progress bar, warnings or summary; errors are still printed.
     #[arg(short, long)]
     pub quiet: bool,
@@ -543,6 +547,7 @@ fn run_render<S: Stage>(name: &str, args: &RenderArgs, flags: &S::Flags) -> Resu
         aovs: args.aov.unwrap_or_default(),
         progress: !args.quiet,
         region: args.region,
+        max_memory: args.max_memory,
     };
     let StageOutput { output, seconds_build } = S::render(&scene, flags, &opts)?;
     output.image.save(&args.output).map_err(|e| e.to_string())?;

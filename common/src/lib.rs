@@ -21,6 +21,7 @@ pub mod compare;
 pub mod grade;
 pub mod image;
 pub mod math;
+pub mod memory;
 pub mod ray;
 pub mod render;
 pub mod scene;

@@ -25,12 +25,13 @@ use std::time::Instant;
 use indicatif::{ParallelProgressIterator, ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
-use crate::aov::{AovBuffers, AovSet};
+use crate::aov::{AovBuffers, AovSet, PrimaryHitAovs};
 pub use crate::camera::CameraSample;
 
 use crate::camera::Camera;
 use crate::color::Rgb;
 use crate::image::{Channel, Image};
+use crate::memory::{self, MemoryLimit, Need};
 use crate::ray::{Hit, Ray};
 use crate::scene::Scene;
 use crate::stats::RayStats;
@@ -94,6 +95,13 @@ pub trait ImageSampler: Sync {
     where
         T: Fn(CameraSample, &mut RayStats) -> Rgb + Sync;
 
+    /// The memory this sampler allocates for `region` beyond the image and the
+    /// per-pixel counters every render holds (see [`crate::memory`]); nothing by
+    /// default.
+    fn memory_needs(&self, _region: Region) -> Vec<Need> {
+        Vec::new()
+    }
+
     /// [`ImageSampler::render_region`] of the whole `width` × `height` image.
     fn render_image<T>(&self, width: u32, height: u32, trace: &T, progress: &ProgressBar) -> SampledImage
     where
@@ -137,6 +145,7 @@ impl Region {
     }
 
     /// Whether pixel (`x`, `y`) lies in the region.
+    #[inline]
     #[must_use]
     pub fn contains(&self, x: u32, y: u32) -> bool {
         (self.x0..self.x1).contains(&x) && (self.y0..self.y1).contains(&y)
@@ -295,6 +304,9 @@ pub struct RenderOptions {
     /// Render only this part of the image (`None`: all of it). The output image is
     /// the region's size, its pixels exactly those of the full render.
     pub region: Option<Region>,
+    /// The memory the render may use, in bytes (`--max-memory`); `None`: the
+    /// machine's. A render that would need more is refused before it allocates.
+    pub max_memory: Option<u64>,
 }
 
 /// What a render produces.
@@ -350,10 +362,23 @@ impl<A: Aggregate, S: ImageSampler, I: Integrator<A>> Pipeline<'_, A, S, I> {
     /// The colour of the camera ray of `sample` (see [`Camera::sample_ray`]).
     #[inline]
     pub fn trace_primary(&self, sample: CameraSample, stats: &mut RayStats) -> Rgb {
+        self.trace_camera_sample(sample, stats, |_| {})
+    }
+
+    /// [`Pipeline::trace_primary`], handing the primary hit to `record` (the depth,
+    /// normal and id AOVs) before shading.
+    #[inline]
+    fn trace_camera_sample<R: FnOnce(Option<&Hit>)>(
+        &self,
+        sample: CameraSample,
+        stats: &mut RayStats,
+        record: R,
+    ) -> Rgb {
         let ray = self.camera.sample_ray(sample);
         stats.rays_primary += 1;
         let hit = self.world.intersect(&ray, stats);
         stats.hits_primary += u64::from(hit.is_some());
+        record(hit.as_ref());
         let c = crate::color::saturate(self.integrator.shade(&ray, hit.as_ref(), 0, &self.world, stats));
         stats.non_finite_samples += u64::from(!c.is_finite());
         c
@@ -363,7 +388,8 @@ impl<A: Aggregate, S: ImageSampler, I: Integrator<A>> Pipeline<'_, A, S, I> {
     /// region `opts` asks for.
     ///
     /// # Errors
-    /// If the region does not lie inside the image, or the thread pool cannot be created.
+    /// If the region does not lie inside the image, the render would need more memory
+    /// than allowed, or the thread pool cannot be created.
     pub fn render(&self, opts: &RenderOptions) -> Result<RenderOutput, String> {
         let threads = opts.threads.unwrap_or_else(rayon::current_num_threads).max(1);
         let pool = rayon::ThreadPoolBuilder::new()
@@ -373,15 +399,31 @@ impl<A: Aggregate, S: ImageSampler, I: Integrator<A>> Pipeline<'_, A, S, I> {
         let (w, h) = (self.camera.width(), self.camera.height());
         let region = opts.region.unwrap_or(Region::full(w, h));
         region.check(w, h)?;
+        let mut needs = memory::render_needs(region.width(), region.height(), &opts.aovs);
+        needs.extend(self.sampler.memory_needs(region));
+        let size =
+            if region == Region::full(w, h) { format!("{w}×{h}") } else { format!("region {region} of {w}×{h}") };
+        memory::check(&size, &needs, MemoryLimit::new(opts.max_memory))?;
         let start = Instant::now();
         let bar = if opts.progress { ProgressBar::new(u64::from(region.height())) } else { ProgressBar::hidden() };
         bar.set_style(
             ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} rows, eta {eta}")
                 .unwrap_or_else(|_| ProgressStyle::default_bar()),
         );
-        let trace = |s: CameraSample, stats: &mut RayStats| self.trace_primary(s, stats);
-        let sampled = pool.install(|| self.sampler.render_region(w, h, region, &trace, &bar));
-        let mut aovs = pool.install(|| AovBuffers::render_region(&opts.aovs, &self.camera, &self.world, region));
+        // The primary-hit AOVs are recorded from the render's own camera rays; a
+        // render without them runs a loop that does not know they exist.
+        let (sampled, mut aovs) = if opts.aovs.wants_primary_hits() {
+            let mut first_hits = PrimaryHitAovs::new(region, &opts.aovs);
+            let record = first_hits.recorder();
+            let trace =
+                |s: CameraSample, stats: &mut RayStats| self.trace_camera_sample(s, stats, |hit| record.offer(s, hit));
+            let sampled = pool.install(|| self.sampler.render_region(w, h, region, &trace, &bar));
+            drop(record);
+            (sampled, first_hits.into_buffers())
+        } else {
+            let trace = |s: CameraSample, stats: &mut RayStats| self.trace_primary(s, stats);
+            (pool.install(|| self.sampler.render_region(w, h, region, &trace, &bar)), AovBuffers::default())
+        };
         aovs.density = opts.aovs.density.then_some(sampled.rays_per_pixel);
         aovs.cost = opts.aovs.cost.then_some(sampled.work_per_pixel);
         aovs.tree = opts.aovs.tree.then_some(sampled.secondary_per_pixel);

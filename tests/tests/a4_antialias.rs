@@ -304,3 +304,49 @@ fn adaptive_reaches_16_spp_jittered_with_a_third_of_its_rays() {
     assert!(rmse(&a.image) <= rmse(&j.image), "adaptive's RMSE must be at most jittered's");
     assert!(flip(&a.image) <= flip(&j.image), "adaptive's FLIP must be at most jittered's");
 }
+
+/// Depth, normal and id come from the render's own rays: with a centre sample among a
+/// pixel's samples (regular 3×3) they are exactly a1's centre-ray AOVs; the image is the
+/// same with and without them; adaptive supersampling's equally near corners give the
+/// same AOVs for any thread count.
+#[test]
+fn primary_hit_aovs_come_from_the_render_pass() {
+    let scene = default_scene(40, 30);
+    let aovs = AovSet { depth: true, normal: true, id: true, ..Default::default() };
+    let with = RenderOptions { aovs, ..Default::default() };
+    let centre = a1_casting::render(&scene, &with).unwrap();
+    let regular = a4(&scene, uniform(SamplerKind::Regular, 9, FilterKind::Box), &with);
+    let channel_bits = |c: &Option<common::image::Channel>| -> Vec<u32> {
+        c.as_ref().unwrap().pixels().iter().map(|v| v.to_bits()).collect()
+    };
+    assert_eq!(channel_bits(&regular.aovs.depth), channel_bits(&centre.aovs.depth));
+    assert_eq!(channel_bits(&regular.aovs.id), channel_bits(&centre.aovs.id));
+    assert_eq!(bits(regular.aovs.normal.as_ref().unwrap()), bits(centre.aovs.normal.as_ref().unwrap()));
+    let ids = regular.aovs.id.as_ref().unwrap().pixels();
+    assert!(ids.contains(&-1.0) && ids.iter().any(|&i| i >= 0.0), "the view holds both hits and misses");
+    assert_eq!(regular.stats.rays_primary, 40 * 30 * 9, "no extra ray for the AOVs");
+
+    let adaptive = Sampling::Adaptive(Adaptive { tolerance: 0.05, max_level: 2 });
+    let without = a4(&scene, adaptive, &RenderOptions::default());
+    let one = a4(&scene, adaptive, &RenderOptions { threads: Some(1), ..with.clone() });
+    let two = a4(&scene, adaptive, &RenderOptions { threads: Some(2), ..with });
+    assert_eq!(bits(&one.image), bits(&without.image));
+    assert_eq!(one.stats.rays_primary, without.stats.rays_primary);
+    assert_eq!(channel_bits(&one.aovs.depth), channel_bits(&two.aovs.depth));
+    assert_eq!(channel_bits(&one.aovs.id), channel_bits(&two.aovs.id));
+    assert_eq!(bits(one.aovs.normal.as_ref().unwrap()), bits(two.aovs.normal.as_ref().unwrap()));
+}
+
+/// The adaptive grid is counted before it is allocated: at level 4 a 200×200 image has
+/// (3201)² points of 22 bytes (225 MB), refused under a 100 MB cap and rendered
+/// under a cap it fits.
+#[test]
+fn the_adaptive_grid_counts_against_the_memory_limit() {
+    let scene = default_scene(200, 200);
+    let adaptive = Sampling::Adaptive(Adaptive { tolerance: 1.0, max_level: 4 });
+    let options = a4_antialias::Options { downsample: 1, accel: a3_accel::AccelOptions::default(), sampling: adaptive };
+    let capped = |bytes: u64| RenderOptions { max_memory: Some(bytes), ..Default::default() };
+    let err = a4_antialias::render(&scene, &options, &capped(100_000_000)).err().expect("refused");
+    assert!(err.contains("200×200 needs 225 MB for the adaptive grid"), "{err}");
+    assert!(a4_antialias::render(&scene, &options, &capped(300_000_000)).is_ok());
+}

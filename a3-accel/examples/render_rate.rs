@@ -1,0 +1,100 @@
+//! The whole render against the raw traversal of the same rays (issue 15, item 2):
+//! how close a3's render loop comes to the rate at which its BVH alone answers the
+//! render's own camera rays.
+//!
+//! ```sh
+//! cargo run --release -p a3-accel --example render_rate [-- mesh.obj] # default: the Stanford bunny
+//! ```
+//!
+//! The scene is the model alone as the command line loads it (default camera and
+//! light), 1024 × 1024 (`SIZE=512` for another), one thread. Each round times
+//! * `traversal`: `Bvh::intersect` on the render's camera rays, generated up front
+//!   (the full `Aggregate` call, a1's resolve of the hit included), and
+//! * `render`: `Pipeline::render` (what `seconds_render` reports: camera rays,
+//!   traversal, Phong, the frame loop, the progress bar hidden), then the same with
+//!   `--aov depth,normal,id` recorded,
+//!
+//! interleaved (the two renders take turns to go first), `ROUNDS` rounds (default
+//! 5); the medians and the ratios (the render's
+//! primary-ray rate over the traversal's) are printed. `ONLY=traversal|render|aovs`
+//! runs one of them (for a profiler). Wall time: on a shared machine
+//! run it when the machine is quiet, and read the ratios, which one sitting keeps
+//! comparable.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use a3_accel::BvhOptions;
+use common::aov::AovSet;
+use common::render::{Aggregate, RenderOptions};
+use common::stats::RayStats;
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn main() -> Result<(), String> {
+    let path = std::env::args().nth(1).map_or_else(
+        || PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/scenes/obj/bunny/stanford-bunny.obj"),
+        PathBuf::from,
+    );
+    let size: u32 = std::env::var("SIZE").ok().and_then(|s| s.parse().ok()).unwrap_or(1024);
+    let rounds: usize = std::env::var("ROUNDS").ok().and_then(|s| s.parse().ok()).unwrap_or(5);
+    let mut warnings = Vec::new();
+    let mut scene = common::scene::load(&path, &mut warnings).map_err(|e| e.to_string())?;
+    scene.settings.width = size;
+    scene.settings.height = size;
+    let scene = a2_shading::prepare(&scene, 1);
+    let pipeline = a3_accel::pipeline(&scene, &BvhOptions::default())?;
+    let rays: Vec<_> = (0..size * size).map(|i| pipeline.camera.ray((i % size) as f32, (i / size) as f32)).collect();
+    let plain = RenderOptions { threads: Some(1), ..RenderOptions::default() };
+    let aovs = AovSet { depth: true, normal: true, id: true, ..AovSet::default() };
+    let with_aovs = RenderOptions { aovs, ..plain.clone() };
+
+    let (mut traversal, mut render, mut render_aovs) = (Vec::new(), Vec::new(), Vec::new());
+    let only = std::env::var("ONLY").unwrap_or_default();
+    let runs = |part: &str| only.is_empty() || only == part;
+    let mut hits = 0usize;
+    for round in 0..rounds {
+        if runs("traversal") {
+            let start = Instant::now();
+            let mut stats = RayStats::default();
+            let hit =
+                |r: &&common::ray::Ray| pipeline.world.aggregate.intersect(r, f32::INFINITY, &mut stats).is_some();
+            hits = rays.iter().filter(hit).count();
+            traversal.push(start.elapsed().as_secs_f64());
+        }
+        // Alternate which render goes first, so that neither always follows the other.
+        for aov in [round % 2 == 0, round % 2 == 1] {
+            if aov && runs("aovs") {
+                render_aovs.push(pipeline.render(&with_aovs)?.seconds);
+            } else if !aov && runs("render") {
+                render.push(pipeline.render(&plain)?.seconds);
+            }
+        }
+    }
+    if !only.is_empty() {
+        let times = [traversal, render, render_aovs].concat();
+        println!("{only}: {:.3} s, median of {rounds} rounds", median(times));
+        return Ok(());
+    }
+    let n = rays.len() as f64;
+    let (t, r, a) = (median(traversal), median(render), median(render_aovs));
+    println!(
+        "{}: {size}×{size}, {} of {} rays hit, one thread, medians of {rounds} rounds",
+        path.display(),
+        hits,
+        rays.len()
+    );
+    println!("traversal alone      {:.3} s  {:.2} Mrays/s", t, n / t / 1e6);
+    println!("render               {:.3} s  {:.2} Mrays/s  {:.3}× the traversal's rate", r, n / r / 1e6, t / r);
+    println!(
+        "render + depth,normal,id  {:.3} s  {:.2} Mrays/s  {:.3}× the traversal's rate, {:+.1} % time against the render",
+        a,
+        n / a / 1e6,
+        t / a,
+        (a / r - 1.0) * 100.0
+    );
+    Ok(())
+}
