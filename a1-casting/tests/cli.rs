@@ -328,3 +328,82 @@ fn renders_too_big_for_memory_are_refused() {
     let o = run(&["--max-memory", "lots"]);
     assert_eq!(o.status.code(), Some(2), "a bad size is a usage error");
 }
+
+/// The command line as a new user meets it: outputs checked before the render, a
+/// reader that closes the pipe, a directory or a second scene, a heat map's format,
+/// a model with only zero-area faces, `RT_SHARED_SCENES` pointing nowhere.
+#[test]
+fn the_command_line_as_a_new_user_meets_it() {
+    let dir = scratch("new-user");
+    let out = dir.join("out.png");
+    let o_out = out.to_str().unwrap();
+
+    // A bad --stats-json is refused before the render: the image is not written either.
+    let missing = dir.join("no-such-dir").join("stats.json");
+    let o = run(&["-o", o_out, "--quiet", "--stats-json", missing.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("no-such-dir does not exist"), "{}", stderr(&o));
+    assert!(!out.exists(), "nothing rendered for a path that cannot be written");
+    let o = run(&["-o", dir.join("out.jpg").to_str().unwrap(), "--quiet"]);
+    assert!(stderr(&o).contains("unsupported extension .jpg (use .png, .exr, .ppm)"), "{}", stderr(&o));
+
+    // `info` and `compare` into a reader that has gone: quiet, and the verdict's status kept.
+    assert!(run(&["-o", o_out, "--quiet", "--size", "24x16"]).status.success());
+    let other = dir.join("other.png");
+    assert!(run(&["-o", other.to_str().unwrap(), "--quiet", "--size", "24x16", "--threads", "1"]).status.success());
+    std::fs::write(dir.join("black.ppm"), [b"P6\n24 16\n255\n".as_slice(), &[0u8; 24 * 16 * 3]].concat()).unwrap();
+    let closed_pipe = |args: &[&str]| {
+        let mut child = Command::new(BIN)
+            .args(args)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take()); // the reader goes away before anything is printed
+        child.wait_with_output().unwrap()
+    };
+    let o = closed_pipe(&["info", concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/default.toml")]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
+    let black = dir.join("black.ppm");
+    let o = closed_pipe(&["compare", "--grade", o_out, black.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1), "FAIL stays FAIL: {}", stderr(&o));
+    let o = closed_pipe(&["compare", "--grade", o_out, other.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "PASS stays PASS: {}", stderr(&o));
+
+    // The heat map is written in the format its name asks for, or refused.
+    let exr = dir.join("heat.exr");
+    assert!(run(&["compare", o_out, black.to_str().unwrap(), "--heatmap", exr.to_str().unwrap()]).status.success());
+    assert!(std::fs::read(&exr).unwrap().starts_with(&[0x76, 0x2f, 0x31, 0x01]), "OpenEXR's magic number");
+    let o = run(&["compare", o_out, black.to_str().unwrap(), "--heatmap", dir.join("heat.jpg").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("unsupported extension .jpg"), "{}", stderr(&o));
+
+    // A directory, or a second scene.
+    let o = run(&[dir.to_str().unwrap(), "-o", o_out, "--quiet"]);
+    assert!(stderr(&o).contains("is a directory: give a scene file"), "{}", stderr(&o));
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenes/a1-course.toml");
+    let o = run(&[scene, "extra.toml", "-o", o_out]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("`extra.toml`: a render takes one scene"), "{}", stderr(&o));
+
+    // Every face of zero area.
+    let obj = dir.join("flat.obj");
+    std::fs::write(&obj, "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\nf 1 1 2\n").unwrap();
+    let o = run(&[obj.to_str().unwrap(), "-o", o_out, "--quiet"]);
+    assert!(stderr(&o).contains("all of its 2 faces have zero area"), "{}", stderr(&o));
+
+    // A scene that needs the shared folder (a1-course's bunny), with RT_SHARED_SCENES
+    // pointing nowhere.
+    let o = Command::new(BIN)
+        .args([scene, "-o", o_out, "--quiet"])
+        .env("RT_SHARED_SCENES", dir.join("nowhere"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("RT_SHARED_SCENES is `") && stderr(&o).contains("which is not a folder"),
+        "{}",
+        stderr(&o)
+    );
+}

@@ -158,23 +158,25 @@ pub struct SamplingFlags {
     #[command(flatten)]
     pub accel: AccelFlags,
     /// Samples per pixel (regular and jittered need a square number).
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=65536))]
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=65536), conflicts_with = "adaptive")]
     pub spp: u32,
     /// Where in the pixel the samples go.
-    #[arg(long, value_enum, default_value_t = SamplerKind::Regular)]
+    #[arg(long, value_enum, default_value_t = SamplerKind::Regular, conflicts_with = "adaptive")]
     pub sampler: SamplerKind,
     /// Reconstruction filter.
-    #[arg(long, value_enum, default_value_t = FilterKind::Box)]
+    #[arg(long, value_enum, default_value_t = FilterKind::Box, conflicts_with = "adaptive")]
     pub filter: FilterKind,
     /// Filter radius in pixels (default: the filter's own: box 0.5, tent 1, gaussian 1.5, mitchell 2).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "adaptive")]
     pub filter_radius: Option<f32>,
     /// Adaptive supersampling with this colour tolerance (e.g. 0.05): corners first,
-    /// splitting squares whose corners differ by more (overrides --spp/--sampler).
+    /// splitting squares whose corners differ by more (instead of --spp, --sampler and
+    /// --filter, which it cannot be combined with).
     #[arg(long)]
     pub adaptive: Option<f32>,
-    /// Most times adaptive supersampling splits a square (2: up to 5×5 points a pixel).
-    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(0..=i64::from(adaptive::MAX_LEVEL)))]
+    /// Most times adaptive supersampling splits a square (2: up to 5×5 points a pixel);
+    /// only with --adaptive.
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(0..=i64::from(adaptive::MAX_LEVEL)), requires = "adaptive")]
     pub max_level: u32,
     /// Thin-lens aperture (lens diameter, scene units), overriding the scene's; 0 is the pinhole.
     #[arg(long)]
@@ -297,6 +299,9 @@ impl Stage for A4Antialias {
     fn notes(scene: &Scene, flags: &SamplingFlags) -> Vec<String> {
         let mut notes = a3_accel::A3Accel::notes(scene, &flags.accel);
         let one_central_ray = flags.adaptive.is_none() && flags.spp == 1 && flags.sampler == SamplerKind::Regular;
+        if flags.focus_distance.is_some() && flags.lens(scene).is_ok_and(|l| l.is_pinhole()) {
+            notes.push("--focus-distance has no effect without an aperture (a pinhole is in focus everywhere)".into());
+        }
         if flags.lens(scene).is_ok_and(|l| !l.is_pinhole()) && one_central_ray {
             notes.push(
                 "one regular sample per pixel goes through the lens centre, so the thin lens shows no blur (use --spp)"

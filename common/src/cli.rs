@@ -23,6 +23,31 @@ use crate::stats::RayStats;
 use crate::suite::{self, Grading, SuiteEntry, SuiteImage, SuiteJson};
 use crate::tile::{self, TileInfo};
 
+/// `println!` for a command's report on stdout. A reader that has gone away (`… |
+/// head`) ends the printing, not the command: the rest is dropped quietly and the
+/// command still finishes with its own exit status (a grade's verdict included).
+macro_rules! say {
+    ($($arg:tt)*) => { say_line(format_args!($($arg)*)) };
+}
+
+/// Set once stdout's reader has closed the pipe.
+static STDOUT_CLOSED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+fn say_line(args: std::fmt::Arguments<'_>) {
+    use std::io::Write as _;
+    use std::sync::atomic::Ordering::Relaxed;
+    if STDOUT_CLOSED.load(Relaxed) {
+        return;
+    }
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = out.write_fmt(args).and_then(|()| out.write_all(b"\n")) {
+        if e.kind() != std::io::ErrorKind::BrokenPipe {
+            eprintln!("warning: cannot write to stdout: {e}");
+        }
+        STDOUT_CLOSED.store(true, Relaxed);
+    }
+}
+
 /// What a stage crate provides to the shared command line.
 pub trait Stage {
     /// The stage's own flags (`NoFlags` if it has none).
@@ -65,6 +90,9 @@ pub struct NoFlags {}
 #[derive(Parser, Debug)]
 #[command(version, about = "Render a scene with this stage of the teaching ray tracer, or compare two images.")]
 #[command(args_conflicts_with_subcommands = true)]
+// `--adaptive -1` reaches the value parser (and its range message) instead of
+// clap's "use '-- -1'" tip.
+#[command(allow_negative_numbers = true)]
 pub struct Cli<F: Args> {
     #[command(subcommand)]
     command: Option<Command>,
@@ -89,7 +117,7 @@ enum Command {
         reference: PathBuf,
         /// The image to check against it.
         test: PathBuf,
-        /// Write a FLIP heat map (PNG) here.
+        /// Write a FLIP heat map here (.png, .exr or .ppm).
         #[arg(long)]
         heatmap: Option<PathBuf>,
         /// Grade B: by the rule that the suite.json beside A gives for it (a reference
@@ -202,7 +230,16 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
 /// `name` is the stage's crate name (`env!("CARGO_PKG_NAME")`).
 #[must_use]
 pub fn main<S: Stage>(name: &str) -> ExitCode {
-    let cli = Cli::<S::Flags>::parse();
+    let cli = match Cli::<S::Flags>::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            if let Some(message) = second_scene(&e) {
+                eprintln!("{name}: error: {message}");
+                return ExitCode::from(2);
+            }
+            e.exit()
+        }
+    };
     exit_cleanly_on_interrupt(name);
     let graded = |result: Result<ExitCode, String>| match result {
         Ok(code) => Ok(code),
@@ -236,6 +273,20 @@ pub fn main<S: Stage>(name: &str) -> ExitCode {
     }
 }
 
+/// What clap reports as "the subcommand 'x' cannot be used with '[SCENE]'" is a
+/// second scene (or a stray word) after the first: say that instead.
+fn second_scene(e: &clap::Error) -> Option<String> {
+    let text = e.to_string();
+    let rest = text.strip_prefix("error: the subcommand '")?;
+    let (word, tail) = rest.split_once('\'')?;
+    tail.starts_with(" cannot be used with '[SCENE]'").then(|| {
+        format!(
+            "`{word}`: a render takes one scene (the first argument); to compare two images use \
+             `compare A B`, to render several scenes run once per scene"
+        )
+    })
+}
+
 /// On SIGINT or SIGTERM: remove the temporary file of a write in progress (an
 /// existing output stays as it was), say so, and exit with 130 (128 + SIGINT).
 fn exit_cleanly_on_interrupt(name: &str) {
@@ -251,19 +302,22 @@ fn exit_cleanly_on_interrupt(name: &str) {
 }
 
 fn run_compare(reference: &Path, test: &Path, heatmap: Option<&Path>, grade: bool) -> Result<ExitCode, String> {
+    if let Some(path) = heatmap {
+        crate::image::check_writable(path, &crate::image::IMAGE_FORMATS).map_err(|e| e.to_string())?;
+    }
     let a = read_image(reference).map_err(|e| e.to_string())?;
     let b = read_image(test).map_err(|e| e.to_string())?;
     let c = compare::compare(&a, &b)?;
-    println!("{c}");
+    say!("{c}");
     if let Some(path) = heatmap {
         compare::write_heatmap(&a, &b, path).map_err(|e| e.to_string())?;
-        println!("heat map: {}", path.display());
+        say!("heat map: {}", path.display());
     }
     if grade {
         let (g, rule) = grade::grade_files(reference, test)?;
         let reason = if g.reason.is_empty() { String::new() } else { format!(": {}", g.reason) };
-        println!("{}{reason}", g.verdict);
-        println!("(grading rule: {})", rule.describe());
+        say!("{}{reason}", g.verdict);
+        say!("(grading rule: {})", rule.describe());
         return Ok(if g.verdict == Verdict::Pass { ExitCode::SUCCESS } else { ExitCode::FAILURE });
     }
     Ok(ExitCode::SUCCESS)
@@ -471,9 +525,9 @@ fn run_info(path: &Path) -> Result<ExitCode, String> {
         eprintln!("warning: {w}");
     }
     let c = &scene.camera;
-    println!("scene        {}", path.display());
-    println!("image        {} × {}", scene.settings.width, scene.settings.height);
-    println!(
+    say!("scene        {}", path.display());
+    say!("image        {} × {}", scene.settings.width, scene.settings.height);
+    say!(
         "camera       eye {:?}, view {:?}, up {:?}, fov {}°",
         c.eye.to_array(),
         c.view.to_array(),
@@ -482,9 +536,9 @@ fn run_info(path: &Path) -> Result<ExitCode, String> {
     );
     let lens = scene.settings.lens;
     if !lens.is_pinhole() {
-        println!("lens         aperture {}, focus distance {}", lens.aperture, lens.focus_distance);
+        say!("lens         aperture {}, focus distance {}", lens.aperture, lens.focus_distance);
     }
-    println!("{}", SceneSummary::of(&scene));
+    say!("{}", SceneSummary::of(&scene));
     Ok(ExitCode::SUCCESS)
 }
 
@@ -527,6 +581,11 @@ pub fn load_scene(
 }
 
 fn run_render<S: Stage>(name: &str, args: &RenderArgs, flags: &S::Flags) -> Result<ExitCode, String> {
+    // The outputs first: a bad -o or --stats-json must not throw a finished render away.
+    crate::image::check_writable(&args.output, &crate::image::IMAGE_FORMATS).map_err(|e| e.to_string())?;
+    if let Some(json) = &args.stats_json {
+        crate::image::check_writable(json, &[]).map_err(|e| e.to_string())?;
+    }
     let t_load = Instant::now();
     let mut warnings = Vec::new();
     let scene = load_scene(args.scene.as_deref(), args.size, &mut warnings).map_err(|e| e.to_string())?;
@@ -584,17 +643,17 @@ fn run_render<S: Stage>(name: &str, args: &RenderArgs, flags: &S::Flags) -> Resu
         write_atomic(path, text.as_bytes()).map_err(|e| format!("{}: {e}", path.display()))?;
     }
     if args.stats {
-        println!("{name} statistics");
-        println!("  image            {w} × {h}, {} threads", output.threads);
-        println!("  load / build     {seconds_load:.3} s / {seconds_build:.3} s");
-        println!("  render           {:.3} s, {mrays:.2} Mrays/s", output.seconds);
-        println!("  primary rays     {} ({} hit)", s.rays_primary, s.hits_primary);
-        println!("  shadow rays      {}", s.rays_shadow);
-        println!("  reflection rays  {}", s.rays_reflect);
-        println!("  refraction rays  {}", s.rays_refract);
-        println!("  primitive tests  {}", s.primitive_tests);
-        println!("  nodes visited    {}", s.nodes_visited);
-        println!("  non-finite       {}", s.non_finite_samples);
+        say!("{name} statistics");
+        say!("  image            {w} × {h}, {} threads", output.threads);
+        say!("  load / build     {seconds_load:.3} s / {seconds_build:.3} s");
+        say!("  render           {:.3} s, {mrays:.2} Mrays/s", output.seconds);
+        say!("  primary rays     {} ({} hit)", s.rays_primary, s.hits_primary);
+        say!("  shadow rays      {}", s.rays_shadow);
+        say!("  reflection rays  {}", s.rays_reflect);
+        say!("  refraction rays  {}", s.rays_refract);
+        say!("  primitive tests  {}", s.primitive_tests);
+        say!("  nodes visited    {}", s.nodes_visited);
+        say!("  non-finite       {}", s.non_finite_samples);
     }
     if s.non_finite_samples > 0 {
         eprintln!("{name}: warning: {} samples were NaN or infinite (written as black)", s.non_finite_samples);

@@ -106,14 +106,15 @@ pub fn heatmap(reference: &Image, test: &Image) -> Result<Image, String> {
     compare_with_heatmap(reference, test).map(|(_, map)| map)
 }
 
-/// Writes the [`heatmap`] of the two images as a PNG (atomically) and returns their
+/// Writes the [`heatmap`] of the two images (PNG, EXR or PPM by the extension,
+/// atomically) and returns their
 /// [`Comparison`], e.g. to print beside the file name when a snapshot test fails.
 ///
 /// # Errors
 /// If the sizes differ, the images are empty, or the file cannot be written.
 pub fn write_heatmap(reference: &Image, test: &Image, path: impl AsRef<Path>) -> Result<Comparison, String> {
     let (comparison, map) = compare_with_heatmap(reference, test)?;
-    map.write_png(path).map_err(|e| e.to_string())?;
+    map.save(path).map_err(|e| e.to_string())?;
     Ok(comparison)
 }
 

@@ -217,6 +217,35 @@ impl Image {
     }
 }
 
+/// The image formats [`Image::save`] writes, by extension.
+pub const IMAGE_FORMATS: [&str; 3] = ["png", "exr", "ppm"];
+
+/// Checks, before the work that produces it, that a file can be written at `path`:
+/// its extension is one of `extensions` (any, when empty), its directory exists and
+/// it is not itself a directory. A render checks its outputs this way so that a bad
+/// `-o` does not throw away a finished render.
+///
+/// # Errors
+/// The same messages [`Image::save`] and the writers give, naming `path`.
+pub fn check_writable(path: &Path, extensions: &[&str]) -> Result<(), ImageError> {
+    if !extensions.is_empty() {
+        let list = extensions.iter().map(|e| format!(".{e}")).collect::<Vec<_>>().join(", ");
+        match path.extension().map(|e| e.to_string_lossy().to_lowercase()) {
+            Some(ext) if extensions.contains(&ext.as_str()) => {}
+            Some(ext) => return Err(ImageError::new(path, format!("unsupported extension .{ext} (use {list})"))),
+            None => return Err(ImageError::new(path, format!("no file extension (use {list})"))),
+        }
+    }
+    let dir = parent_dir(path);
+    if !dir.is_dir() {
+        return Err(ImageError::new(path, format!("cannot write: directory {} does not exist", dir.display())));
+    }
+    if path.is_dir() {
+        return Err(ImageError::new(path, "cannot write: it is a directory"));
+    }
+    Ok(())
+}
+
 impl Channel {
     /// Writes the values, exactly and unclamped (`±∞` and NaN included), as a 32-bit
     /// float OpenEXR file, atomically.

@@ -131,13 +131,7 @@ pub fn scene_path(scene: &str, root: &Path) -> Result<Option<PathBuf>, String> {
         return Ok(None);
     }
     if let Some(rest) = scene.strip_prefix("@shared/") {
-        let shared = crate::scene::find_shared_scenes(root).ok_or_else(|| {
-            format!(
-                "{scene}: the shared scene folder was not found beside {} (set {})",
-                root.display(),
-                crate::scene::SHARED_SCENES_ENV
-            )
-        })?;
+        let shared = crate::scene::locate_shared_scenes(root).map_err(|why| format!("{scene}: {why}"))?;
         return Ok(Some(shared.join(rest)));
     }
     Ok(Some(root.join(scene)))

@@ -388,6 +388,28 @@ pub fn find_shared_scenes(start: &std::path::Path) -> Option<PathBuf> {
     start.ancestors().map(|a| a.join("shared").join("scenes")).find(|d| d.is_dir())
 }
 
+/// [`find_shared_scenes`], or what a user needs to know when it finds nothing:
+/// `$RT_SHARED_SCENES` names something that is not a folder, or no `shared/scenes`
+/// lies beside `start` or its ancestors.
+///
+/// # Errors
+/// The message, naming the variable (and its value) or where the search started.
+pub fn locate_shared_scenes(start: &std::path::Path) -> Result<PathBuf, String> {
+    if let Some(found) = find_shared_scenes(start) {
+        return Ok(found);
+    }
+    match std::env::var_os(SHARED_SCENES_ENV) {
+        Some(dir) => Err(format!(
+            "{SHARED_SCENES_ENV} is `{}`, which is not a folder (point it at the shared scene folder, or unset it)",
+            PathBuf::from(dir).display()
+        )),
+        None => Err(format!(
+            "the shared scene folder (shared/scenes) was not found beside {} or above it (set {SHARED_SCENES_ENV} to its path)",
+            start.display()
+        )),
+    }
+}
+
 /// The embedded default scene (`scenes/default.toml`): it needs no other file.
 pub const DEFAULT_SCENE_TOML: &str = include_str!("../../../scenes/default.toml");
 
@@ -396,6 +418,9 @@ pub const DEFAULT_SCENE_TOML: &str = include_str!("../../../scenes/default.toml"
 /// # Errors
 /// A [`SceneError`] naming the file, line and what is wrong.
 pub fn load(path: &std::path::Path, warnings: &mut Vec<String>) -> Result<Scene, SceneError> {
+    if path.is_dir() {
+        return Err(SceneError::in_file(path, "is a directory: give a scene file (.toml, .nff, .obj or .smf) in it"));
+    }
     let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
     let mut scene = match ext.as_deref() {
         Some("toml") => toml_format::load(path, warnings)?,

@@ -29,11 +29,18 @@ pub fn load(path: &Path, warnings: &mut Vec<String>) -> Result<Scene, SceneError
         let model = obj::load(path, warnings)?;
         (model.mesh, model.materials, model.textures)
     };
+    if mesh.triangles.is_empty() {
+        let why = match mesh.dropped_degenerate {
+            0 => "the model has no triangles (no faces)".to_string(),
+            n => format!(
+                "the model has no triangles: all of its {n} faces have zero area (collinear or repeated \
+                 vertices) and were dropped"
+            ),
+        };
+        return Err(SceneError::in_file(path, why));
+    }
     if mesh.dropped_degenerate > 0 {
         warnings.push(format!("{}: dropped {} zero-area faces", path.display(), mesh.dropped_degenerate));
-    }
-    if mesh.triangles.is_empty() {
-        return Err(SceneError::in_file(path, "the model has no triangles"));
     }
     // Material 0 is the default for faces without one; the file's follow it.
     materials.insert(0, Material { color: Rgb::splat(0.8), ks: 0.3, ..Material::default() });

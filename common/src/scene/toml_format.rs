@@ -122,6 +122,14 @@ pub fn parse(text: &str, path: Option<&Path>, warnings: &mut Vec<String>) -> Res
 /// and to toml's "unexpected keys in table: x, available keys: a, b" (inline tables).
 fn with_suggestion(message: &str) -> String {
     let message = message.trim_end();
+    // serde's words for a `[[lights]]` table with more than one key (its only
+    // externally tagged enum): say how a light is written instead.
+    if message.starts_with("wanted exactly 1 element") {
+        return "a light is one key naming its kind, with its values in an inline table, e.g. \
+                `point = { position = [2, 2, 5] }` (kinds: point, directional, spot, rectangle, disk, sphere); \
+                this one has several keys"
+            .into();
+    }
     let (field, candidates): (&str, Vec<&str>) = if let Some(rest) = message.strip_prefix("unknown field `") {
         let Some((field, expected)) = rest.split_once('`') else { return message.to_string() };
         (field, expected.split('`').skip(1).step_by(2).collect())
@@ -884,12 +892,7 @@ fn cone_shape(base: Vec3, base_radius: f32, apex: Vec3, apex_radius: f32, capped
 /// else relative to the scene file's directory.
 fn resolve(file: &str, dir: &Path) -> Result<PathBuf, String> {
     if let Some(rest) = file.strip_prefix("@shared/") {
-        let shared = super::find_shared_scenes(dir).ok_or_else(|| {
-            format!(
-                "`{file}` is in the shared scene folder, which was not found beside the project (set {} to its path)",
-                super::SHARED_SCENES_ENV
-            )
-        })?;
+        let shared = super::locate_shared_scenes(dir).map_err(|why| format!("`{file}`: {why}"))?;
         Ok(shared.join(rest))
     } else {
         Ok(dir.join(file))
@@ -1221,5 +1224,8 @@ mod tests {
         // A misspelt key: at the key itself, with the one probably meant.
         let e = light_err("sphere = { center = [0, 4, 0], radius = 1, sample = 4 }");
         assert!(e.message.contains("did you mean `samples`?") && (e.line, e.column) == (Some(7), Some(44)), "{e}");
+        // A light written as a table of fields, as other formats do.
+        let e = parse("[[lights]]\ntype = \"point\"\nposition = [2, 2, 5]\n", None, &mut Vec::new()).unwrap_err();
+        assert!(e.message.contains("e.g. `point = { position = [2, 2, 5] }`") && e.line == Some(1), "{e}");
     }
 }
