@@ -1,0 +1,8 @@
+//! TOML scene reader: any text loads or is a clear error, never a panic.
+#![no_main]
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    let text = String::from_utf8_lossy(data);
+    let _ = common::scene::toml_format::parse(&text, None, &mut Vec::new());
+});
