@@ -67,8 +67,10 @@ pub fn prepare(scene: &Scene, downsample: u32) -> Cow<'_, Scene> {
     let mut scene = normals::with_smooth_normals(scene);
     if downsample > 1 {
         let s = scene.to_mut();
-        s.settings.width *= downsample;
-        s.settings.height *= downsample;
+        // Saturating: a size past u32 stays huge (and the render's memory check refuses
+        // it with the size) instead of wrapping round to a small one.
+        s.settings.width = s.settings.width.saturating_mul(downsample);
+        s.settings.height = s.settings.height.saturating_mul(downsample);
     }
     scene
 }
@@ -202,5 +204,14 @@ mod tests {
     #[test]
     fn the_suite_is_well_formed() {
         common::cli::check_suite::<A2Shading>().unwrap();
+    }
+
+    #[test]
+    fn downsampling_a_huge_size_saturates_instead_of_wrapping() {
+        let mut scene = common::scene::default_scene(&mut Vec::new()).unwrap();
+        scene.settings.width = 300_000_000;
+        let prepared = prepare(&scene, 16);
+        assert_eq!(prepared.settings.width, u32::MAX, "the memory check then refuses it with this size");
+        assert_eq!(prepared.settings.height, scene.settings.height * 16);
     }
 }
