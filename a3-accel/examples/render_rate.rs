@@ -9,14 +9,16 @@
 //! The scene is the model alone as the command line loads it (default camera and
 //! light), 1024 × 1024 (`SIZE=512` for another), one thread. Each round times
 //! * `traversal`: `Bvh::intersect` on the render's camera rays, generated up front
-//!   (the full `Aggregate` call, a1's resolve of the hit included), and
+//!   (the full `Aggregate` call, a1's resolve of the hit included),
+//! * `camera`: the same with each ray made just before it is traced (the cost of
+//!   making the rays), and
 //! * `render`: `Pipeline::render` (what `seconds_render` reports: camera rays,
 //!   traversal, Phong, the frame loop, the progress bar hidden), then the same with
 //!   `--aov depth,normal,id` recorded,
 //!
 //! interleaved (the two renders take turns to go first), `ROUNDS` rounds (default
 //! 5); the medians and the ratios (the render's
-//! primary-ray rate over the traversal's) are printed. `ONLY=traversal|render|aovs`
+//! primary-ray rate over the traversal's) are printed. `ONLY=traversal|camera|render|aovs`
 //! runs one of them (for a profiler). Wall time: on a shared machine
 //! run it when the machine is quiet, and read the ratios, which one sitting keeps
 //! comparable.
@@ -52,7 +54,8 @@ fn main() -> Result<(), String> {
     let aovs = AovSet { depth: true, normal: true, id: true, ..AovSet::default() };
     let with_aovs = RenderOptions { aovs, ..plain.clone() };
 
-    let (mut traversal, mut render, mut render_aovs) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut traversal, mut with_camera, mut render, mut render_aovs) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let only = std::env::var("ONLY").unwrap_or_default();
     let runs = |part: &str| only.is_empty() || only == part;
     let mut hits = 0usize;
@@ -65,6 +68,20 @@ fn main() -> Result<(), String> {
             hits = rays.iter().filter(hit).count();
             traversal.push(start.elapsed().as_secs_f64());
         }
+        if runs("camera") {
+            // The same traversal with each camera ray generated just before it is
+            // traced, as the render does: the difference is the ray generation's cost.
+            let start = Instant::now();
+            let mut stats = RayStats::default();
+            let n = (0..size * size)
+                .filter(|i| {
+                    let r = pipeline.camera.ray((i % size) as f32, (i / size) as f32);
+                    pipeline.world.aggregate.intersect(&r, f32::INFINITY, &mut stats).is_some()
+                })
+                .count();
+            assert!(!runs("traversal") || n == hits, "the same rays hit");
+            with_camera.push(start.elapsed().as_secs_f64());
+        }
         // Alternate which render goes first, so that neither always follows the other.
         for aov in [round % 2 == 0, round % 2 == 1] {
             if aov && runs("aovs") {
@@ -75,12 +92,12 @@ fn main() -> Result<(), String> {
         }
     }
     if !only.is_empty() {
-        let times = [traversal, render, render_aovs].concat();
+        let times = [traversal, with_camera, render, render_aovs].concat();
         println!("{only}: {:.3} s, median of {rounds} rounds", median(times));
         return Ok(());
     }
     let n = rays.len() as f64;
-    let (t, r, a) = (median(traversal), median(render), median(render_aovs));
+    let (t, c, r, a) = (median(traversal), median(with_camera), median(render), median(render_aovs));
     println!(
         "{}: {size}×{size}, {} of {} rays hit, one thread, medians of {rounds} rounds",
         path.display(),
@@ -88,6 +105,7 @@ fn main() -> Result<(), String> {
         rays.len()
     );
     println!("traversal alone      {:.3} s  {:.2} Mrays/s", t, n / t / 1e6);
+    println!("traversal + camera   {:.3} s  {:.2} Mrays/s  {:.3}× the traversal's rate", c, n / c / 1e6, t / c);
     println!("render               {:.3} s  {:.2} Mrays/s  {:.3}× the traversal's rate", r, n / r / 1e6, t / r);
     println!(
         "render + depth,normal,id  {:.3} s  {:.2} Mrays/s  {:.3}× the traversal's rate, {:+.1} % time against the render",

@@ -27,12 +27,76 @@ pub fn saturate(c: Rgb) -> Rgb {
     Vec3::select(c.cmpeq(Vec3::INFINITY), Vec3::splat(f32::MAX), c)
 }
 
-/// One channel as stored in a PNG: clamp to [0, 1], encode to sRGB, round to 8 bits.
-/// NaN maps to 0 (the render loop counts NaNs before they get here).
+/// One channel as stored in a PNG: clamp to [0, 1], encode to sRGB, round to 8 bits:
+/// `⌊255·srgb(clamp(c, 0, 1)) + ½⌋`. NaN maps to 0 (the render loop counts NaNs
+/// before they get here).
+///
+/// The result is a step function of `c`, so it is looked up ([`Srgb8Steps`]): the
+/// same byte as the formula for every `f32`, several times faster than `powf` (an
+/// image's encoding used to take as long as tracing it).
+#[inline]
 #[must_use]
 pub fn encode_srgb8(c: f32) -> u8 {
+    Srgb8Steps::get().encode(c)
+}
+
+/// The formula of [`encode_srgb8`], evaluated directly.
+#[must_use]
+fn encode_srgb8_by_formula(c: f32) -> u8 {
     let c = if c.is_nan() { 0.0 } else { c.clamp(0.0, 1.0) };
     (linear_to_srgb(c) * 255.0 + 0.5) as u8
+}
+
+/// The 8-bit sRGB encoding as a table. A float's bit pattern without its low 15
+/// bits names a bucket (its exponent and the top 8 bits of its mantissa, so a bucket
+/// spans 1/256 of its value). The encoding's relative slope `c·de/dc` is at most
+/// 255·1.055/2.4 ≈ 112 levels, so it steps at most once inside a bucket: the
+/// encoding is the bucket's first value, plus one past the step that may lie inside.
+pub struct Srgb8Steps {
+    /// `at[v]`: the smallest `f32` that encodes to `v` or more (`at[0]` unused,
+    /// `at[256]` = ∞: there is no level above 255).
+    at: [f32; 257],
+    /// The encoding of each bucket's smallest float, for the buckets of [0, 1).
+    first: Box<[u8]>,
+}
+
+impl Srgb8Steps {
+    /// The table, computed once: each step found by bisection over the bit patterns
+    /// of [0, 1] (for non-negative floats the bit pattern orders like the value).
+    pub fn get() -> &'static Self {
+        static STEPS: std::sync::OnceLock<Srgb8Steps> = std::sync::OnceLock::new();
+        STEPS.get_or_init(|| {
+            let mut at = [f32::INFINITY; 257];
+            for (v, step) in at.iter_mut().enumerate().take(256).skip(1) {
+                let (mut lo, mut hi) = (0u32, 1f32.to_bits()); // encode(lo) < v ≤ encode(hi)
+                while hi - lo > 1 {
+                    let mid = lo + (hi - lo) / 2;
+                    if usize::from(encode_srgb8_by_formula(f32::from_bits(mid))) >= v { hi = mid } else { lo = mid }
+                }
+                *step = f32::from_bits(hi);
+            }
+            let buckets = 1f32.to_bits() >> Self::BUCKET_SHIFT;
+            let first =
+                (0..buckets).map(|b| encode_srgb8_by_formula(f32::from_bits(b << Self::BUCKET_SHIFT))).collect();
+            Self { at, first }
+        })
+    }
+
+    const BUCKET_SHIFT: u32 = 15;
+
+    /// The 8-bit encoding of `c` (see [`encode_srgb8`]).
+    #[inline]
+    #[must_use]
+    pub fn encode(&self, c: f32) -> u8 {
+        if c.is_nan() || c <= 0.0 {
+            return 0;
+        }
+        if c >= 1.0 {
+            return 255;
+        }
+        let v = self.first[(c.to_bits() >> Self::BUCKET_SHIFT) as usize];
+        v + u8::from(c >= self.at[usize::from(v) + 1])
+    }
 }
 
 /// The linear value an 8-bit sRGB channel stands for.
@@ -62,6 +126,27 @@ mod tests {
         assert_eq!(c, Vec3::new(f32::MAX, 1.0, f32::MAX));
         assert!(saturate(Vec3::splat(f32::NAN)).x.is_nan(), "a NaN is not hidden");
         assert_eq!(saturate(Vec3::splat(f32::MAX) * 2.0) * 0.0, Vec3::ZERO, "so 0·(too bright) is 0, not NaN");
+    }
+
+    /// The table against the formula: at and just below every step (so no bucket
+    /// holds two), over [0, 1] at every 61st float (17 M values), and outside [0, 1].
+    #[test]
+    fn the_step_table_encodes_as_the_formula() {
+        let steps = Srgb8Steps::get();
+        for v in 1..=255usize {
+            let at = steps.at[v];
+            assert_eq!(usize::from(steps.encode(at)), v);
+            assert_eq!(encode_srgb8_by_formula(at), steps.encode(at));
+            let below = f32::from_bits(at.to_bits() - 1);
+            assert_eq!(encode_srgb8_by_formula(below), steps.encode(below), "just below step {v}");
+        }
+        for bits in (0..=1f32.to_bits()).step_by(61) {
+            let c = f32::from_bits(bits);
+            assert_eq!(encode_srgb8_by_formula(c), steps.encode(c), "{c}");
+        }
+        for c in [-0.0, -1e-30, -1.0, f32::NEG_INFINITY, 1.0, 1.000_001, 7.0, f32::MAX, f32::INFINITY, f32::NAN] {
+            assert_eq!(encode_srgb8_by_formula(c), steps.encode(c), "{c}");
+        }
     }
 
     #[test]

@@ -28,7 +28,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use ::image::codecs::png::{CompressionType, FilterType, PngEncoder};
 use ::image::{DynamicImage, ImageFormat, ImageReader, Rgb32FImage, RgbImage};
 
-use crate::color::{Rgb, decode_srgb8, encode_srgb8};
+use crate::color::{Rgb, Srgb8Steps, decode_srgb8};
 
 /// What went wrong reading or writing an image file, and which file.
 ///
@@ -157,7 +157,12 @@ impl Image {
     /// channel through [`encode_srgb8`] (clamp to [0, 1], sRGB curve, round).
     #[must_use]
     pub fn to_srgb8(&self) -> Vec<u8> {
-        self.pixels.iter().flat_map(|c| [c.x, c.y, c.z].map(encode_srgb8)).collect()
+        let steps = Srgb8Steps::get();
+        let mut bytes = Vec::with_capacity(3 * self.pixels.len());
+        for c in &self.pixels {
+            bytes.extend_from_slice(&[c.x, c.y, c.z].map(|v| steps.encode(v)));
+        }
+        bytes
     }
 
     /// How many pixels have a NaN or infinite component (should be 0, DESIGN §8).
