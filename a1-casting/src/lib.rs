@@ -36,7 +36,7 @@ use common::cli::{NoFlags, Stage, StageOutput};
 use common::render::{Pipeline, PixelCenter, RenderOptions, RenderOutput, World};
 use common::scene::Scene;
 use common::scene::summary::Feature;
-use common::suite::{Grading, SuiteEntry};
+use common::suite::SuiteEntry;
 
 use crate::brute_force::BruteForce;
 use crate::flat::FlatColor;
@@ -71,35 +71,11 @@ impl Stage for A1Casting {
     type Flags = NoFlags;
     const IGNORES: &'static [Feature] = &Feature::ALL;
     const SUITE: &'static [SuiteEntry] = &[
-        SuiteEntry {
-            name: "a1_course",
-            scene: "scenes/a1-course.toml",
-            size: (128, 128),
-            flags: "",
-            grading: Grading::Exact,
-        },
-        SuiteEntry { name: "default", scene: "<default>", size: (160, 120), flags: "", grading: Grading::Exact },
-        SuiteEntry {
-            name: "spd_tetra_s3",
-            scene: "@shared/spd/tetra_s3.nff",
-            size: (96, 96),
-            flags: "",
-            grading: Grading::Exact,
-        },
-        SuiteEntry {
-            name: "spd_rings_s1",
-            scene: "@shared/spd/rings_s1.nff",
-            size: (96, 96),
-            flags: "",
-            grading: Grading::Exact,
-        },
-        SuiteEntry {
-            name: "spd_mount_s3",
-            scene: "@shared/spd/mount_s3.nff",
-            size: (96, 96),
-            flags: "",
-            grading: Grading::Exact,
-        },
+        SuiteEntry::new("a1_course", "scenes/a1-course.toml", (128, 128)),
+        SuiteEntry::DEFAULT_SCENE,
+        SuiteEntry::new("spd_tetra_s3", "@shared/spd/tetra_s3.nff", (96, 96)),
+        SuiteEntry::new("spd_rings_s1", "@shared/spd/rings_s1.nff", (96, 96)),
+        SuiteEntry::new("spd_mount_s3", "@shared/spd/mount_s3.nff", (96, 96)),
     ];
 
     fn render(scene: &Scene, _flags: &NoFlags, opts: &RenderOptions) -> Result<StageOutput, String> {

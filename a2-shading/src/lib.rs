@@ -32,7 +32,7 @@ use common::cli::{Stage, StageOutput};
 use common::render::{Pipeline, PixelCenter, Region, RenderOptions, RenderOutput};
 use common::scene::Scene;
 use common::scene::summary::Feature;
-use common::suite::{Grading, SuiteEntry};
+use common::suite::SuiteEntry;
 
 use crate::phong::Phong;
 
@@ -118,70 +118,16 @@ impl Stage for A2Shading {
     const IGNORES: &'static [Feature] =
         &[Feature::ThinLens, Feature::AreaLights, Feature::Reflection, Feature::Refraction, Feature::Textures];
     const SUITE: &'static [SuiteEntry] = &[
-        SuiteEntry { name: "default", scene: "<default>", size: (160, 120), flags: "", grading: Grading::Exact },
-        SuiteEntry {
-            name: "a2_course",
-            scene: "scenes/a2-course.toml",
-            size: (128, 128),
-            flags: "",
-            grading: Grading::Exact,
-        },
-        SuiteEntry {
-            name: "a2_course_downsample2",
-            scene: "scenes/a2-course.toml",
-            size: (128, 128),
-            flags: "--downsample 2",
-            grading: Grading::Exact,
-        },
-        SuiteEntry {
-            name: "cornell_box",
-            scene: "scenes/cornell-box.toml",
-            size: (128, 128),
-            flags: "",
-            grading: Grading::Exact,
-        },
-        SuiteEntry {
-            name: "bunny200_smooth",
-            scene: "scenes/a2-bunny.toml",
-            size: (96, 96),
-            flags: "",
-            grading: Grading::Exact,
-        },
-        SuiteEntry {
-            name: "spd_tetra_s3",
-            scene: "@shared/spd/tetra_s3.nff",
-            size: (96, 96),
-            flags: "",
-            grading: Grading::Exact,
-        },
-        SuiteEntry {
-            name: "spd_rings_s1",
-            scene: "@shared/spd/rings_s1.nff",
-            size: (96, 96),
-            flags: "",
-            grading: Grading::Exact,
-        },
-        SuiteEntry {
-            name: "spd_mount_s3",
-            scene: "@shared/spd/mount_s3.nff",
-            size: (96, 96),
-            flags: "",
-            grading: Grading::Exact,
-        },
-        SuiteEntry {
-            name: "teapot_smf",
-            scene: "@shared/smf/teapot.smf",
-            size: (96, 96),
-            flags: "",
-            grading: Grading::Exact,
-        },
-        SuiteEntry {
-            name: "spot_obj",
-            scene: "@shared/obj/spot/spot_triangulated.obj",
-            size: (96, 96),
-            flags: "",
-            grading: Grading::Exact,
-        },
+        SuiteEntry::DEFAULT_SCENE,
+        SuiteEntry::new("a2_course", "scenes/a2-course.toml", (128, 128)),
+        SuiteEntry::new("a2_course_downsample2", "scenes/a2-course.toml", (128, 128)).flags("--downsample 2"),
+        SuiteEntry::new("cornell_box", "scenes/cornell-box.toml", (128, 128)),
+        SuiteEntry::new("bunny200_smooth", "scenes/a2-bunny.toml", (96, 96)),
+        SuiteEntry::new("spd_tetra_s3", "@shared/spd/tetra_s3.nff", (96, 96)),
+        SuiteEntry::new("spd_rings_s1", "@shared/spd/rings_s1.nff", (96, 96)),
+        SuiteEntry::new("spd_mount_s3", "@shared/spd/mount_s3.nff", (96, 96)),
+        SuiteEntry::new("teapot_smf", "@shared/smf/teapot.smf", (96, 96)),
+        SuiteEntry::new("spot_obj", "@shared/obj/spot/spot_triangulated.obj", (96, 96)),
     ];
 
     fn notes(scene: &Scene, _flags: &ShadingFlags) -> Vec<String> {

@@ -41,7 +41,7 @@ use common::cli::{Stage, StageOutput};
 use common::render::{Pipeline, PixelCenter, RenderOptions};
 use common::scene::Scene;
 use common::scene::summary::Feature;
-use common::suite::{Grading, SuiteEntry};
+use common::suite::SuiteEntry;
 
 pub use crate::bvh::{Bvh, BvhOptions};
 
@@ -138,49 +138,13 @@ impl Stage for A3Accel {
     type Flags = AccelFlags;
     const IGNORES: &'static [Feature] = a2_shading::A2Shading::IGNORES;
     const SUITE: &'static [SuiteEntry] = &[
-        SuiteEntry {
-            name: "a2_course_bvh",
-            scene: "scenes/a2-course.toml",
-            size: (128, 128),
-            flags: "",
-            grading: Grading::Exact,
-        },
-        SuiteEntry {
-            name: "a2_course_brute_force",
-            scene: "scenes/a2-course.toml",
-            size: (128, 128),
-            flags: "--accel none",
-            grading: Grading::Exact,
-        },
-        SuiteEntry {
-            name: "a2_course_leaf1",
-            scene: "scenes/a2-course.toml",
-            size: (128, 128),
-            flags: "--leaf-size 1",
-            grading: Grading::Exact,
-        },
-        SuiteEntry {
-            name: "a2_course_downsample2",
-            scene: "scenes/a2-course.toml",
-            size: (128, 128),
-            flags: "--downsample 2",
-            grading: Grading::Exact,
-        },
-        SuiteEntry {
-            name: "cornell_box",
-            scene: "scenes/cornell-box.toml",
-            size: (128, 128),
-            flags: "",
-            grading: Grading::Exact,
-        },
-        SuiteEntry { name: "default", scene: "<default>", size: (160, 120), flags: "", grading: Grading::Exact },
-        SuiteEntry {
-            name: "spd_mount_s3",
-            scene: "@shared/spd/mount_s3.nff",
-            size: (96, 96),
-            flags: "",
-            grading: Grading::Exact,
-        },
+        SuiteEntry::new("a2_course_bvh", "scenes/a2-course.toml", (128, 128)),
+        SuiteEntry::new("a2_course_brute_force", "scenes/a2-course.toml", (128, 128)).flags("--accel none"),
+        SuiteEntry::new("a2_course_leaf1", "scenes/a2-course.toml", (128, 128)).flags("--leaf-size 1"),
+        SuiteEntry::new("a2_course_downsample2", "scenes/a2-course.toml", (128, 128)).flags("--downsample 2"),
+        SuiteEntry::new("cornell_box", "scenes/cornell-box.toml", (128, 128)),
+        SuiteEntry::DEFAULT_SCENE,
+        SuiteEntry::new("spd_mount_s3", "@shared/spd/mount_s3.nff", (96, 96)),
     ];
 
     fn notes(scene: &Scene, flags: &AccelFlags) -> Vec<String> {

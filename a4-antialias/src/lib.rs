@@ -41,7 +41,7 @@ use common::cli::{Stage, StageOutput};
 use common::render::{Aggregate, Integrator, Pipeline, RenderOptions, RenderOutput};
 use common::scene::Scene;
 use common::scene::summary::Feature;
-use common::suite::{Grading, SuiteEntry};
+use common::suite::SuiteEntry;
 
 use crate::adaptive::Adaptive;
 use crate::filter::{Filter, FilterKind};
@@ -259,41 +259,17 @@ impl Stage for A4Antialias {
     const IGNORES: &'static [Feature] =
         &[Feature::AreaLights, Feature::Reflection, Feature::Refraction, Feature::Textures];
     const SUITE: &'static [SuiteEntry] = &[
-        SuiteEntry {
-            name: "a4_course_none",
-            scene: "scenes/a4-course.toml",
-            size: (128, 128),
-            flags: "",
-            grading: Grading::Exact,
-        },
-        SuiteEntry {
-            name: "a4_course_uniform2x2",
-            scene: "scenes/a4-course.toml",
-            size: (128, 128),
-            flags: "--spp 4 --sampler regular",
-            grading: Grading::Exact,
-        },
-        SuiteEntry {
-            name: "a4_course_adaptive",
-            scene: "scenes/a4-course.toml",
-            size: (128, 128),
-            flags: "--adaptive 0.05 --max-level 2",
-            grading: Grading::Converged { flags: "--spp 1024 --sampler jittered" },
-        },
-        SuiteEntry {
-            name: "a4_course_jittered16",
-            scene: "scenes/a4-course.toml",
-            size: (128, 128),
-            flags: "--spp 16 --sampler jittered",
-            grading: Grading::Converged { flags: "--spp 1024 --sampler jittered" },
-        },
-        SuiteEntry {
-            name: "a4_checker_adaptive",
-            scene: "scenes/a4-checker.toml",
-            size: (128, 128),
-            flags: "--adaptive 0.05 --max-level 2",
-            grading: Grading::Converged { flags: "--spp 1024 --sampler jittered" },
-        },
+        SuiteEntry::new("a4_course_none", "scenes/a4-course.toml", (128, 128)),
+        SuiteEntry::new("a4_course_uniform2x2", "scenes/a4-course.toml", (128, 128)).flags("--spp 4 --sampler regular"),
+        SuiteEntry::new("a4_course_adaptive", "scenes/a4-course.toml", (128, 128))
+            .flags("--adaptive 0.05 --max-level 2")
+            .converged("--spp 1024 --sampler jittered"),
+        SuiteEntry::new("a4_course_jittered16", "scenes/a4-course.toml", (128, 128))
+            .flags("--spp 16 --sampler jittered")
+            .converged("--spp 1024 --sampler jittered"),
+        SuiteEntry::new("a4_checker_adaptive", "scenes/a4-checker.toml", (128, 128))
+            .flags("--adaptive 0.05 --max-level 2")
+            .converged("--spp 1024 --sampler jittered"),
     ];
 
     fn notes(scene: &Scene, flags: &SamplingFlags) -> Vec<String> {

@@ -41,7 +41,7 @@ use common::cli::{Stage, StageOutput};
 use common::render::RenderOptions;
 use common::scene::Scene;
 use common::scene::summary::Feature;
-use common::suite::{Grading, SuiteEntry};
+use common::suite::SuiteEntry;
 
 pub use crate::mirror::Mirrors;
 pub use crate::ray_tree::RayTree;
@@ -142,35 +142,15 @@ impl Stage for A5ShadowsReflect {
     type Flags = WhittedFlags;
     const IGNORES: &'static [Feature] = &[Feature::Refraction, Feature::Textures];
     const SUITE: &'static [SuiteEntry] = &[
-        SuiteEntry { name: "default", scene: "<default>", size: (160, 120), flags: "", grading: Grading::Exact },
-        SuiteEntry {
-            name: "a5_course_jittered16",
-            scene: "scenes/a5-course.toml",
-            size: (128, 128),
-            flags: "--spp 16 --sampler jittered",
-            grading: Grading::Converged { flags: "--spp 256 --sampler jittered" },
-        },
-        SuiteEntry {
-            name: "a5_course_adaptive",
-            scene: "scenes/a5-course.toml",
-            size: (128, 128),
-            flags: "--adaptive 0.05",
-            grading: Grading::Converged { flags: "--spp 256 --sampler jittered" },
-        },
-        SuiteEntry {
-            name: "spd_balls_s1",
-            scene: "@shared/spd/balls_s1.nff",
-            size: (128, 128),
-            flags: "",
-            grading: Grading::Exact,
-        },
-        SuiteEntry {
-            name: "spd_rings_s1",
-            scene: "@shared/spd/rings_s1.nff",
-            size: (128, 128),
-            flags: "",
-            grading: Grading::Exact,
-        },
+        SuiteEntry::DEFAULT_SCENE,
+        SuiteEntry::new("a5_course_jittered16", "scenes/a5-course.toml", (128, 128))
+            .flags("--spp 16 --sampler jittered")
+            .converged("--spp 256 --sampler jittered"),
+        SuiteEntry::new("a5_course_adaptive", "scenes/a5-course.toml", (128, 128))
+            .flags("--adaptive 0.05")
+            .converged("--spp 256 --sampler jittered"),
+        SuiteEntry::new("spd_balls_s1", "@shared/spd/balls_s1.nff", (128, 128)),
+        SuiteEntry::new("spd_rings_s1", "@shared/spd/rings_s1.nff", (128, 128)),
     ];
 
     fn notes(scene: &Scene, flags: &WhittedFlags) -> Vec<String> {

@@ -34,7 +34,7 @@ use common::cli::{Stage, StageOutput};
 use common::render::RenderOptions;
 use common::scene::Scene;
 use common::scene::summary::Feature;
-use common::suite::{Grading, SuiteEntry};
+use common::suite::SuiteEntry;
 
 pub use crate::glass::Glass;
 
@@ -53,42 +53,14 @@ impl Stage for A6Refract {
     type Flags = WhittedFlags;
     const IGNORES: &'static [Feature] = &[Feature::Textures];
     const SUITE: &'static [SuiteEntry] = &[
-        SuiteEntry { name: "default", scene: "<default>", size: (160, 120), flags: "", grading: Grading::Exact },
-        SuiteEntry {
-            name: "whitted_1980",
-            scene: "scenes/whitted-1980-polygons.toml",
-            size: (160, 120),
-            flags: "",
-            grading: Grading::Exact,
-        },
-        SuiteEntry {
-            name: "a6_course",
-            scene: "scenes/a6-course.toml",
-            size: (128, 128),
-            flags: "",
-            grading: Grading::Exact,
-        },
-        SuiteEntry {
-            name: "a6_course_adaptive",
-            scene: "scenes/a6-course.toml",
-            size: (128, 128),
-            flags: "--adaptive 0.05",
-            grading: Grading::Converged { flags: "--spp 256 --sampler jittered" },
-        },
-        SuiteEntry {
-            name: "spd_mount_s1",
-            scene: "@shared/spd/mount_s1.nff",
-            size: (128, 128),
-            flags: "",
-            grading: Grading::Exact,
-        },
-        SuiteEntry {
-            name: "spd_gears_s1",
-            scene: "@shared/spd/gears_s1.nff",
-            size: (128, 128),
-            flags: "",
-            grading: Grading::Exact,
-        },
+        SuiteEntry::DEFAULT_SCENE,
+        SuiteEntry::new("whitted_1980", "scenes/whitted-1980-polygons.toml", (160, 120)),
+        SuiteEntry::new("a6_course", "scenes/a6-course.toml", (128, 128)),
+        SuiteEntry::new("a6_course_adaptive", "scenes/a6-course.toml", (128, 128))
+            .flags("--adaptive 0.05")
+            .converged("--spp 256 --sampler jittered"),
+        SuiteEntry::new("spd_mount_s1", "@shared/spd/mount_s1.nff", (128, 128)),
+        SuiteEntry::new("spd_gears_s1", "@shared/spd/gears_s1.nff", (128, 128)),
     ];
 
     fn notes(scene: &Scene, flags: &WhittedFlags) -> Vec<String> {

@@ -51,7 +51,7 @@ use common::render::RenderOptions;
 use common::scene::Scene;
 use common::scene::summary::Feature;
 use common::scene::texture::TextureFilter;
-use common::suite::{Grading, SuiteEntry};
+use common::suite::SuiteEntry;
 
 use crate::options::TextureOptions;
 use crate::texture_set::TextureSet;
@@ -121,34 +121,12 @@ impl Stage for A7Textures {
     /// The textured scenes, unfiltered (`bilinear`: what graders compare with) at one
     /// centre sample, and the course scene with the course's adaptive supersampling.
     const SUITE: &'static [SuiteEntry] = &[
-        SuiteEntry {
-            name: "whitted_1980",
-            scene: "scenes/whitted-1980.toml",
-            size: (160, 120),
-            flags: "--texture-filter bilinear",
-            grading: Grading::Exact,
-        },
-        SuiteEntry {
-            name: "a7_procedural",
-            scene: "scenes/a7-procedural.toml",
-            size: (192, 120),
-            flags: "--texture-filter bilinear",
-            grading: Grading::Exact,
-        },
-        SuiteEntry {
-            name: "a7_course",
-            scene: "scenes/a7-course.toml",
-            size: (128, 128),
-            flags: "--texture-filter bilinear",
-            grading: Grading::Exact,
-        },
-        SuiteEntry {
-            name: "a7_course_adaptive",
-            scene: "scenes/a7-course.toml",
-            size: (128, 128),
-            flags: "--adaptive 0.05 --texture-filter bilinear",
-            grading: Grading::Converged { flags: "--spp 256 --sampler jittered --texture-filter bilinear" },
-        },
+        SuiteEntry::new("whitted_1980", "scenes/whitted-1980.toml", (160, 120)).flags("--texture-filter bilinear"),
+        SuiteEntry::new("a7_procedural", "scenes/a7-procedural.toml", (192, 120)).flags("--texture-filter bilinear"),
+        SuiteEntry::new("a7_course", "scenes/a7-course.toml", (128, 128)).flags("--texture-filter bilinear"),
+        SuiteEntry::new("a7_course_adaptive", "scenes/a7-course.toml", (128, 128))
+            .flags("--adaptive 0.05 --texture-filter bilinear")
+            .converged("--spp 256 --sampler jittered --texture-filter bilinear"),
     ];
 
     fn notes(scene: &Scene, flags: &TextureFlags) -> Vec<String> {

@@ -38,6 +38,31 @@ pub struct SuiteEntry {
     pub grading: Grading,
 }
 
+impl SuiteEntry {
+    /// Image `name`: `scene` at `size`, rendered with the stage's default flags and
+    /// graded [`Grading::Exact`] (see [`SuiteEntry::flags`], [`SuiteEntry::converged`]).
+    #[must_use]
+    pub const fn new(name: &'static str, scene: &'static str, size: (u32, u32)) -> Self {
+        Self { name, scene, size, flags: "", grading: Grading::Exact }
+    }
+
+    /// The embedded default scene at 160×120, graded exactly.
+    pub const DEFAULT_SCENE: Self = Self::new("default", "<default>", (160, 120));
+
+    /// The same image rendered with the stage's `flags` (as on the command line).
+    #[must_use]
+    pub const fn flags(self, flags: &'static str) -> Self {
+        Self { flags, ..self }
+    }
+
+    /// The same image graded [`Grading::Converged`] against the image the stage's
+    /// `flags` render.
+    #[must_use]
+    pub const fn converged(self, flags: &'static str) -> Self {
+        Self { grading: Grading::Converged { flags }, ..self }
+    }
+}
+
 /// How a suite image is graded (the numbers are [`crate::grade`]'s).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Grading {
