@@ -11,7 +11,7 @@
 
 use std::time::Instant;
 
-use common::color::linear_to_srgb;
+use common::color::encode_srgb8_by_formula;
 use common::image::{Image, encode_png};
 use common::math::Vec3;
 
@@ -29,11 +29,6 @@ fn main() {
         let t = (i as f64 / n * 1.2) as f32;
         *p = Vec3::new(t, 1.2 - t, (t * 7.0).fract());
     }
-    // The formula, as `encode_srgb8` states it.
-    let by_formula = |c: f32| {
-        let c = if c.is_nan() { 0.0 } else { c.clamp(0.0, 1.0) };
-        (linear_to_srgb(c) * 255.0 + 0.5) as u8
-    };
     let (mut table, mut formula, mut png) = (Vec::new(), Vec::new(), Vec::new());
     for _ in 0..rounds {
         let start = Instant::now();
@@ -42,7 +37,7 @@ fn main() {
         let start = Instant::now();
         let mut reference = Vec::with_capacity(3 * image.pixels().len());
         for c in image.pixels() {
-            reference.extend_from_slice(&[c.x, c.y, c.z].map(by_formula));
+            reference.extend_from_slice(&[c.x, c.y, c.z].map(encode_srgb8_by_formula));
         }
         formula.push(start.elapsed().as_secs_f64());
         assert_eq!(bytes, reference, "the table encodes as the formula");

@@ -40,9 +40,10 @@ pub fn encode_srgb8(c: f32) -> u8 {
     Srgb8Steps::get().encode(c)
 }
 
-/// The formula of [`encode_srgb8`], evaluated directly.
+/// The formula of [`encode_srgb8`], evaluated directly with `powf`: what the table
+/// is built from and checked against.
 #[must_use]
-fn encode_srgb8_by_formula(c: f32) -> u8 {
+pub fn encode_srgb8_by_formula(c: f32) -> u8 {
     let c = if c.is_nan() { 0.0 } else { c.clamp(0.0, 1.0) };
     (linear_to_srgb(c) * 255.0 + 0.5) as u8
 }
