@@ -14,11 +14,11 @@
 //!   making the rays), and
 //! * `render`: `Pipeline::render` (what `seconds_render` reports: camera rays,
 //!   traversal, Phong, the frame loop, the progress bar hidden), then the same with
-//!   `--aov depth,normal,id` recorded,
+//!   `--aov depth` and with `--aov depth,normal,id` recorded,
 //!
-//! interleaved (the two renders take turns to go first), `ROUNDS` rounds (default
+//! interleaved (the three renders take turns to go first), `ROUNDS` rounds (default
 //! 5); the medians and the ratios (the render's
-//! primary-ray rate over the traversal's) are printed. `ONLY=traversal|camera|render|aovs`
+//! primary-ray rate over the traversal's) are printed. `ONLY=traversal|camera|render|depth|aovs`
 //! runs one of them (for a profiler). Wall time: on a shared machine
 //! run it when the machine is quiet, and read the ratios, which one sitting keeps
 //! comparable.
@@ -51,11 +51,13 @@ fn main() -> Result<(), String> {
     let pipeline = a3_accel::pipeline(&scene, &BvhOptions::default())?;
     let rays: Vec<_> = (0..size * size).map(|i| pipeline.camera.ray((i % size) as f32, (i / size) as f32)).collect();
     let plain = RenderOptions { threads: Some(1), ..RenderOptions::default() };
+    let depth = AovSet { depth: true, ..AovSet::default() };
+    let with_depth = RenderOptions { aovs: depth, ..plain.clone() };
     let aovs = AovSet { depth: true, normal: true, id: true, ..AovSet::default() };
     let with_aovs = RenderOptions { aovs, ..plain.clone() };
 
-    let (mut traversal, mut with_camera, mut render, mut render_aovs) =
-        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut traversal, mut with_camera, mut render, mut render_depth, mut render_aovs) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let only = std::env::var("ONLY").unwrap_or_default();
     let runs = |part: &str| only.is_empty() || only == part;
     let mut hits = 0usize;
@@ -82,22 +84,24 @@ fn main() -> Result<(), String> {
             assert!(!runs("traversal") || n == hits, "the same rays hit");
             with_camera.push(start.elapsed().as_secs_f64());
         }
-        // Alternate which render goes first, so that neither always follows the other.
-        for aov in [round % 2 == 0, round % 2 == 1] {
-            if aov && runs("aovs") {
-                render_aovs.push(pipeline.render(&with_aovs)?.seconds);
-            } else if !aov && runs("render") {
-                render.push(pipeline.render(&plain)?.seconds);
+        // Rotate which render goes first, so that none always follows another.
+        for turn in 0..3 {
+            match (round + turn) % 3 {
+                0 if runs("render") => render.push(pipeline.render(&plain)?.seconds),
+                1 if runs("depth") => render_depth.push(pipeline.render(&with_depth)?.seconds),
+                2 if runs("aovs") => render_aovs.push(pipeline.render(&with_aovs)?.seconds),
+                _ => {}
             }
         }
     }
     if !only.is_empty() {
-        let times = [traversal, with_camera, render, render_aovs].concat();
+        let times = [traversal, with_camera, render, render_depth, render_aovs].concat();
         println!("{only}: {:.3} s, median of {rounds} rounds", median(times));
         return Ok(());
     }
     let n = rays.len() as f64;
-    let (t, c, r, a) = (median(traversal), median(with_camera), median(render), median(render_aovs));
+    let (t, c, r) = (median(traversal), median(with_camera), median(render));
+    let (d, a) = (median(render_depth), median(render_aovs));
     println!(
         "{}: {size}×{size}, {} of {} rays hit, one thread, medians of {rounds} rounds",
         path.display(),
@@ -107,12 +111,14 @@ fn main() -> Result<(), String> {
     println!("traversal alone      {:.3} s  {:.2} Mrays/s", t, n / t / 1e6);
     println!("traversal + camera   {:.3} s  {:.2} Mrays/s  {:.3}× the traversal's rate", c, n / c / 1e6, t / c);
     println!("render               {:.3} s  {:.2} Mrays/s  {:.3}× the traversal's rate", r, n / r / 1e6, t / r);
-    println!(
-        "render + depth,normal,id  {:.3} s  {:.2} Mrays/s  {:.3}× the traversal's rate, {:+.1} % time against the render",
-        a,
-        n / a / 1e6,
-        t / a,
-        (a / r - 1.0) * 100.0
-    );
+    for (aovs, s) in [("depth", d), ("depth,normal,id", a)] {
+        println!(
+            "render --aov {aovs}  {:.3} s  {:.2} Mrays/s  {:.3}× the traversal's rate, {:+.1} % time against the render",
+            s,
+            n / s / 1e6,
+            t / s,
+            (s / r - 1.0) * 100.0
+        );
+    }
     Ok(())
 }

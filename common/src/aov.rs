@@ -17,9 +17,11 @@
 //!
 //! Every AOV comes from the render's own rays, never from a second pass: depth,
 //! normal and id from the primary hit of the camera sample nearest each pixel's
-//! centre ([`NearestSampleHits`]: the centre ray itself where the sampler traces
-//! one), recorded only when asked for; density, cost and tree are counted by the
-//! sampler itself.
+//! centre ([`PrimaryHitAovs`]): of the samples a pixel sampler traced for that pixel
+//! (the centre ray itself where it traces one), or, for a sampler that shares samples
+//! between pixels (a4's adaptive grid), of those in the pixel's square. They are
+//! recorded only when asked for; density, cost and tree are counted by the sampler
+//! itself.
 
 use std::path::{Path, PathBuf};
 use std::sync::{Mutex, PoisonError};
@@ -129,19 +131,30 @@ impl AovBuffers {
     }
 }
 
-/// The depth, normal and id AOVs of a render, filled from the primary hits of its own
-/// camera samples through a [`NearestSampleHits`] recorder (no second pass).
-pub struct PrimaryHitAovs {
-    region: Region,
-    set: AovSet,
-    /// Per pixel, where the sample recorded so far lies ([`Offset::NONE`] before any).
-    offsets: Vec<Offset>,
-    depth: Vec<f32>,
-    normal: Vec<Vec3>,
-    id: Vec<f32>,
+/// The primary hit of one camera sample as the depth, normal and id AOVs record it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FirstHit {
+    /// t along the unit camera ray.
+    pub depth: f32,
+    /// The geometric normal.
+    pub normal: Vec3,
+    /// The object's index in scene order.
+    pub id: f32,
 }
 
-/// A recorded sample relative to its pixel's centre: what the next one is ranked against.
+impl FirstHit {
+    /// What a miss records.
+    pub const MISS: Self = Self { depth: f32::INFINITY, normal: Vec3::ZERO, id: -1.0 };
+
+    /// The record of `hit` ([`FirstHit::MISS`] for `None`).
+    #[inline]
+    #[must_use]
+    pub fn of(hit: Option<&Hit>) -> Self {
+        hit.map_or(Self::MISS, |h| Self { depth: h.t, normal: h.geometric_normal, id: h.object as f32 })
+    }
+}
+
+/// A sample relative to the centre of the pixel it is ranked for.
 #[derive(Clone, Copy, Debug)]
 struct Offset {
     dx: f32,
@@ -153,6 +166,12 @@ impl Offset {
     /// No sample yet (infinitely far from the centre).
     const NONE: Self = Self { dx: f32::INFINITY, dy: 0.0, lens: Vec2::ZERO };
 
+    /// Where `sample` lies from the centre of pixel (j, k).
+    #[inline]
+    fn of(sample: CameraSample, j: u32, k: u32) -> Self {
+        Self { dx: sample.x - j as f32, dy: sample.y - k as f32, lens: sample.lens }
+    }
+
     #[inline]
     fn distance2(&self) -> f32 {
         self.dx * self.dx + self.dy * self.dy
@@ -160,7 +179,7 @@ impl Offset {
 
     /// Whether `self` ranks before `other`: nearer the centre; equally near, by row,
     /// column and lens point (a total order on distinct samples, so the winner does
-    /// not depend on the order threads deliver the samples in).
+    /// not depend on the order the samples come in).
     #[inline]
     fn before(&self, other: &Self) -> bool {
         let (d, e) = (self.distance2(), other.distance2());
@@ -170,13 +189,51 @@ impl Offset {
         self.tie_before(other)
     }
 
-    /// [`Offset::before`] for samples equally near the centre (rare: kept out of line).
-    #[inline(never)]
+    /// [`Offset::before`] for samples equally near the centre.
+    #[inline]
     fn tie_before(&self, other: &Self) -> bool {
         let key = |o: &Self| [o.dy, o.dx, o.lens.y, o.lens.x];
         let (a, b) = (key(self), key(other));
         a.iter().zip(&b).map(|(p, q)| p.total_cmp(q)).find(|o| o.is_ne()) == Some(std::cmp::Ordering::Less)
     }
+}
+
+/// Where the sample nearest one pixel's centre lies, of those offered so far (ties
+/// broken by position, then lens point): its hit is what the pixel's depth, normal and
+/// id record.
+#[derive(Clone, Copy, Debug)]
+pub struct NearestSample {
+    offset: Offset,
+}
+
+impl NearestSample {
+    /// No sample yet.
+    pub const NONE: Self = Self { offset: Offset::NONE };
+
+    /// Whether `sample`, ranked for pixel (j, k), lies nearer the centre than every
+    /// sample offered before; it is then the one kept.
+    #[inline]
+    pub fn offer(&mut self, j: u32, k: u32, sample: CameraSample) -> bool {
+        let offset = Offset::of(sample, j, k);
+        let nearer = offset.before(&self.offset);
+        if nearer {
+            self.offset = offset;
+        }
+        nearer
+    }
+}
+
+/// The depth, normal and id AOVs of a render, filled from the primary hits of its own
+/// camera samples (no second pass): a pixel sampler's frame loop writes the hit of each
+/// pixel's [`NearestSample`] of its own samples through [`PrimaryHitAovs::rows`],
+/// without locks; a sampler whose samples are shared between pixels records them in a
+/// [`NearestSampleHits`], merged in at the end.
+pub struct PrimaryHitAovs {
+    region: Region,
+    set: AovSet,
+    depth: Vec<f32>,
+    normal: Vec<Vec3>,
+    id: Vec<f32>,
 }
 
 impl PrimaryHitAovs {
@@ -189,32 +246,35 @@ impl PrimaryHitAovs {
         Self {
             region,
             set: *set,
-            offsets: vec![Offset::NONE; n],
-            depth: vec![f32::INFINITY; sized(set.depth)],
-            normal: vec![Vec3::ZERO; sized(set.normal)],
-            id: vec![-1.0; sized(set.id)],
+            depth: vec![FirstHit::MISS.depth; sized(set.depth)],
+            normal: vec![FirstHit::MISS.normal; sized(set.normal)],
+            id: vec![FirstHit::MISS.id; sized(set.id)],
         }
     }
 
-    /// A recorder the render's threads offer their primary hits to.
-    pub fn recorder(&mut self) -> NearestSampleHits<'_> {
-        let w = (self.region.width() as usize).max(1);
+    /// The region's rows, top to bottom, for a frame loop that owns them.
+    pub fn rows(&mut self) -> Vec<HitRow<'_>> {
+        let (w, h) = ((self.region.width() as usize).max(1), self.region.height() as usize);
         // An AOV not asked for has no pixels, hence no rows: its row slices are empty.
         let (mut depth, mut normal, mut id) =
             (self.depth.chunks_mut(w), self.normal.chunks_mut(w), self.id.chunks_mut(w));
-        let rows = self
-            .offsets
-            .chunks_mut(w)
-            .map(|offsets| {
-                Mutex::new(Row {
-                    offsets,
-                    depth: depth.next().unwrap_or_default(),
-                    normal: normal.next().unwrap_or_default(),
-                    id: id.next().unwrap_or_default(),
-                })
+        (0..h)
+            .map(|_| HitRow {
+                depth: depth.next().unwrap_or_default(),
+                normal: normal.next().unwrap_or_default(),
+                id: id.next().unwrap_or_default(),
             })
-            .collect();
-        NearestSampleHits { region: self.region, rows }
+            .collect()
+    }
+
+    /// Takes in what `recorder` recorded (its pixels without a sample stay misses).
+    pub fn merge(&mut self, recorder: NearestSampleHits) {
+        for (mut row, recorded) in self.rows().into_iter().zip(recorder.rows) {
+            let recorded = recorded.into_inner().unwrap_or_else(PoisonError::into_inner);
+            for (i, (_, hit)) in recorded.iter().enumerate() {
+                row.set(i, *hit);
+            }
+        }
     }
 
     /// The AOVs recorded.
@@ -230,40 +290,69 @@ impl PrimaryHitAovs {
     }
 }
 
-/// One row of [`PrimaryHitAovs`] (its unrequested AOVs empty).
-struct Row<'a> {
-    offsets: &'a mut [Offset],
+/// One row of [`PrimaryHitAovs`]: its requested AOVs (the others empty; all of them
+/// for a render without AOVs, [`HitRow::default`]).
+#[derive(Default)]
+pub struct HitRow<'a> {
     depth: &'a mut [f32],
     normal: &'a mut [Vec3],
     id: &'a mut [f32],
 }
 
-/// Records, for each pixel, the primary hit of the camera sample nearest its centre.
-///
-/// A sample at image-plane point (x, y) belongs to pixel (⌊x + ½⌋, ⌊y + ½⌋), the
-/// pixel whose half-open square [j − ½, j + ½) × [k − ½, k + ½) holds it: a centre
-/// ray is its own pixel's, a4's shared corner (j − ½, k − ½) is pixel (j, k)'s. Of a
-/// pixel's samples the nearest to its centre wins; equally near ones are ordered by
-/// their point and then their lens point, so the choice is the same in whatever
-/// order threads deliver the samples (the AOVs are as deterministic as the image).
-///
-/// In a `--region` render, a pixel on the region's border can miss a sample that a
-/// neighbour outside the region would have traced into its square (filters wider than
-/// a pixel, a4's adaptive edge points): there its AOVs may come from another sample
-/// than in the full render, as its density does. Inside, and everywhere for samplers
-/// that keep to the pixel's own square, they are the full render's.
-pub struct NearestSampleHits<'a> {
-    region: Region,
-    /// One lock per row of the region: the samplers work row by row, so a lock is
-    /// almost never contended.
-    rows: Vec<Mutex<Row<'a>>>,
+impl HitRow<'_> {
+    /// Records `hit` as pixel `i` of the row.
+    #[inline]
+    pub fn set(&mut self, i: usize, hit: FirstHit) {
+        if let Some(d) = self.depth.get_mut(i) {
+            *d = hit.depth;
+        }
+        if let Some(n) = self.normal.get_mut(i) {
+            *n = hit.normal;
+        }
+        if let Some(o) = self.id.get_mut(i) {
+            *o = hit.id;
+        }
+    }
 }
 
-impl NearestSampleHits<'_> {
+/// Records, for each pixel of a region, the primary hit of the camera sample nearest
+/// its centre among the samples in its square, offered by any thread in any order
+/// (behind a lock per row, whose memory is allocated at its first sample). It serves
+/// samplers that share samples between pixels, such as a4's adaptive grid, whose
+/// corners belong to four pixels' squares.
+///
+/// A sample at image-plane point (x, y) belongs to pixel (⌊x + ½⌋, ⌊y + ½⌋), the pixel
+/// whose half-open square [j − ½, j + ½) × [k − ½, k + ½) holds it: a4's shared corner
+/// (j − ½, k − ½) is pixel (j, k)'s. Of a pixel's samples the nearest to its centre
+/// wins; equally near ones are ordered by their point and then their lens point, so
+/// the choice is the same in whatever order threads deliver the samples (the AOVs are
+/// as deterministic as the image).
+///
+/// In a `--region` render, a pixel on the region's border can miss a sample that a
+/// neighbour outside the region would have traced into its square (a4's adaptive edge
+/// points): there its AOVs may come from another sample than in the full render, as
+/// its density does.
+pub struct NearestSampleHits {
+    region: Region,
+    /// One lock per row of the region: the samplers work row by row, so a lock is
+    /// almost never contended. Empty until the row's first sample.
+    rows: Vec<Mutex<Vec<(NearestSample, FirstHit)>>>,
+}
+
+impl NearestSampleHits {
+    /// Bytes a pixel of a row holds once the row has a sample.
+    pub const BYTES_PER_PIXEL: u64 = std::mem::size_of::<(NearestSample, FirstHit)>() as u64;
+
+    /// A recorder for the pixels of `region`, none recorded yet.
+    #[must_use]
+    pub fn new(region: Region) -> Self {
+        Self { region, rows: (0..region.height()).map(|_| Mutex::new(Vec::new())).collect() }
+    }
+
     /// Offers the primary hit of `sample`; it is kept when the sample is the nearest
     /// to its pixel's centre so far (pixels outside the region are not recorded).
     #[inline]
-    pub fn offer(&self, sample: CameraSample, hit: Option<&Hit>) {
+    pub fn offer(&self, sample: CameraSample, hit: FirstHit) {
         let (x, y) = (sample.x + 0.5, sample.y + 0.5);
         // ⌊x + ½⌋ by truncation, for x + ½ ≥ 0 (points before the image's first row or
         // column belong to no pixel; huge ones saturate and fall outside the region).
@@ -274,23 +363,13 @@ impl NearestSampleHits<'_> {
         if !self.region.contains(j, k) {
             return;
         }
-        let offset = Offset { dx: sample.x - j as f32, dy: sample.y - k as f32, lens: sample.lens };
-        let i = (j - self.region.x0) as usize;
         let mut row = self.rows[(k - self.region.y0) as usize].lock().unwrap_or_else(PoisonError::into_inner);
-        if !offset.before(&row.offsets[i]) {
-            return;
+        if row.is_empty() {
+            row.resize(self.region.width() as usize, (NearestSample::NONE, FirstHit::MISS));
         }
-        row.offsets[i] = offset;
-        let (t, normal, id) =
-            hit.map_or((f32::INFINITY, Vec3::ZERO, -1.0), |h| (h.t, h.geometric_normal, h.object as f32));
-        if let Some(d) = row.depth.get_mut(i) {
-            *d = t;
-        }
-        if let Some(n) = row.normal.get_mut(i) {
-            *n = normal;
-        }
-        if let Some(o) = row.id.get_mut(i) {
-            *o = id;
+        let (nearest, kept) = &mut row[(j - self.region.x0) as usize];
+        if nearest.offer(j, k, sample) {
+            *kept = hit;
         }
     }
 }
@@ -337,11 +416,11 @@ mod tests {
     /// Records the samples in the given order and returns the depth AOV.
     fn depths(region: Region, offers: &[(CameraSample, Option<Hit>)]) -> Vec<f32> {
         let mut aovs = PrimaryHitAovs::new(region, &AovSet { depth: true, ..AovSet::default() });
-        let record = aovs.recorder();
+        let record = NearestSampleHits::new(region);
         for (s, h) in offers {
-            record.offer(*s, h.as_ref());
+            record.offer(*s, FirstHit::of(h.as_ref()));
         }
-        drop(record);
+        aovs.merge(record);
         aovs.into_buffers().depth.unwrap().pixels().to_vec()
     }
 
@@ -393,7 +472,9 @@ mod tests {
         assert_eq!(depths(region, &offers), [2.0, 3.0]);
         let set = AovSet { normal: true, id: true, ..AovSet::default() };
         let mut aovs = PrimaryHitAovs::new(region, &set);
-        aovs.recorder().offer(offers[1].0, offers[1].1.as_ref());
+        let record = NearestSampleHits::new(region);
+        record.offer(offers[1].0, FirstHit::of(offers[1].1.as_ref()));
+        aovs.merge(record);
         let b = aovs.into_buffers();
         assert_eq!(b.id.unwrap().pixels(), [0.0, -1.0]);
         assert_eq!(b.normal.unwrap().pixels(), [Vec3::Z, Vec3::ZERO]);

@@ -116,8 +116,7 @@ pub fn render_needs(width: u32, height: u32, aovs: &crate::aov::AovSet) -> Vec<N
     ];
     let aov_bytes = 4 * u64::from(aovs.depth) + 12 * u64::from(aovs.normal) + 4 * u64::from(aovs.id);
     if aov_bytes > 0 {
-        // And the rank of the sample each pixel recorded (aov::PrimaryHitAovs).
-        needs.push(Need::of("the AOVs", pixels, aov_bytes + 16));
+        needs.push(Need::of("the AOVs", pixels, aov_bytes));
     }
     needs
 }
@@ -212,12 +211,12 @@ mod tests {
              render smaller (--size), or allow more with --max-memory"
         );
         assert!(check("1024×1024", &render_needs(1024, 1024, &AovSet::default()), limit).is_ok());
-        // 1024² needs 29 MB (12 + 12 + 4 bytes a pixel), 67 MB with all three AOVs.
+        // 1024² needs 29 MB (12 + 12 + 4 bytes a pixel), 50 MB with all three AOVs (20 more).
         let small = Some(MemoryLimit { bytes: 40_000_000, from_option: true });
         assert!(check("1024×1024", &render_needs(1024, 1024, &AovSet::default()), small).is_ok());
         let aovs = AovSet { depth: true, normal: true, id: true, ..AovSet::default() };
         let e = check("1024×1024", &render_needs(1024, 1024, &aovs), small).unwrap_err();
-        assert!(e.contains("needs 38 MB for the AOVs (67 MB in all); --max-memory is 40 MB"), "{e}");
+        assert!(e.contains("needs 21 MB for the AOVs (50 MB in all); --max-memory is 40 MB"), "{e}");
         assert!(check("any", &[Need::of("x", u64::MAX, 2)], None).is_ok(), "no limit known: no check");
         let e = check("huge", &[Need::of("x", u64::MAX, 2), Need::of("y", 5, 5)], limit).unwrap_err();
         assert!(e.contains("18 EB for x"), "{e}");

@@ -25,7 +25,7 @@ use std::time::Instant;
 use indicatif::{ParallelProgressIterator, ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
-use crate::aov::{AovBuffers, AovSet, PrimaryHitAovs};
+use crate::aov::{AovBuffers, AovSet, FirstHit, HitRow, NearestSample, NearestSampleHits, PrimaryHitAovs};
 pub use crate::camera::CameraSample;
 
 use crate::camera::Camera;
@@ -94,6 +94,41 @@ pub trait ImageSampler: Sync {
     ) -> SampledImage
     where
         T: Fn(CameraSample, &mut RayStats) -> Rgb + Sync;
+
+    /// [`ImageSampler::render_region`], recording in `aovs` each pixel's primary hit
+    /// of its camera sample nearest the pixel's centre, which `trace` returns with the
+    /// colour. By default every sample is offered to a [`NearestSampleHits`], which
+    /// ranks it for the pixel whose square holds it (a4's adaptive grid, whose corners
+    /// are shared); pixel samplers rank each pixel's own samples in the frame loop.
+    fn render_region_with_hits<T>(
+        &self,
+        width: u32,
+        height: u32,
+        region: Region,
+        trace: &T,
+        progress: &ProgressBar,
+        aovs: &mut PrimaryHitAovs,
+    ) -> SampledImage
+    where
+        T: Fn(CameraSample, &mut RayStats) -> (Rgb, FirstHit) + Sync,
+    {
+        let recorder = NearestSampleHits::new(region);
+        let colour = |s: CameraSample, stats: &mut RayStats| {
+            let (c, hit) = trace(s, stats);
+            recorder.offer(s, hit);
+            c
+        };
+        let sampled = self.render_region(width, height, region, &colour, progress);
+        aovs.merge(recorder);
+        sampled
+    }
+
+    /// What [`ImageSampler::render_region_with_hits`] allocates for `region` beyond the
+    /// AOV images themselves: by default a [`NearestSampleHits`].
+    fn hit_recording_needs(&self, region: Region) -> Vec<Need> {
+        let pixels = u64::from(region.width()) * u64::from(region.height());
+        vec![Need::of("the AOV recorder", pixels, NearestSampleHits::BYTES_PER_PIXEL)]
+    }
 
     /// The memory this sampler allocates for `region` beyond the image and the
     /// per-pixel counters every render holds (see [`crate::memory`]); nothing by
@@ -233,39 +268,90 @@ impl<P: PixelSampler> ImageSampler for P {
     where
         T: Fn(CameraSample, &mut RayStats) -> Rgb + Sync,
     {
-        let (width, height) = (region.width(), region.height());
-        let mut image = Image::new(width, height);
-        let mut rays_per_pixel = Channel::filled(width, height, 0.0);
-        let mut work_per_pixel = Channel::filled(width, height, 0.0);
-        let mut secondary_per_pixel = Channel::filled(width, height, 0.0);
-        let row = width as usize;
-        let stats = image
-            .pixels_mut()
-            .par_chunks_mut(row)
-            .zip(rays_per_pixel.pixels_mut().par_chunks_mut(row))
-            .zip(work_per_pixel.pixels_mut().par_chunks_mut(row))
-            .zip(secondary_per_pixel.pixels_mut().par_chunks_mut(row))
-            .enumerate()
-            .progress_with(progress.clone())
-            .map(|(dk, (((colors, rays), work), secondary))| {
-                let mut stats = RayStats::default();
-                let k = region.y0 + dk as u32;
-                let counts = rays.iter_mut().zip(work).zip(secondary);
-                for (dj, (px, ((n, cost), tree))) in colors.iter_mut().zip(counts).enumerate() {
-                    let before = stats;
-                    *px = self.sample_pixel(region.x0 + dj as u32, k, |s| trace(s, &mut stats));
-                    *n = (stats.rays_primary - before.rays_primary) as f32;
-                    *cost = (stats.work() - before.work()) as f32;
-                    *tree = (stats.secondary() - before.secondary()) as f32;
-                }
-                stats
-            })
-            .reduce(RayStats::default, |mut a, b| {
-                a += b;
-                a
-            });
-        SampledImage { image, stats, rays_per_pixel, work_per_pixel, secondary_per_pixel }
+        let no_aovs = (0..region.height()).map(|_| HitRow::default()).collect();
+        let trace = |s: CameraSample, stats: &mut RayStats| (trace(s, stats), FirstHit::MISS);
+        sample_rows::<false, _, _>(self, region, &trace, progress, no_aovs)
     }
+
+    /// A pixel's depth, normal and id are those of the sample nearest its centre among
+    /// the samples its `sample_pixel` call traced (with a filter wider than a pixel,
+    /// some of them lie in the neighbours' squares). The rank of the nearest so far is
+    /// a local of the frame loop, which owns the pixel's row of AOVs: no lock, and no
+    /// memory beyond the AOVs themselves.
+    fn render_region_with_hits<T>(
+        &self,
+        _width: u32,
+        _height: u32,
+        region: Region,
+        trace: &T,
+        progress: &ProgressBar,
+        aovs: &mut PrimaryHitAovs,
+    ) -> SampledImage
+    where
+        T: Fn(CameraSample, &mut RayStats) -> (Rgb, FirstHit) + Sync,
+    {
+        sample_rows::<true, _, _>(self, region, trace, progress, aovs.rows())
+    }
+
+    fn hit_recording_needs(&self, _region: Region) -> Vec<Need> {
+        Vec::new()
+    }
+}
+
+/// The frame loop of pixel samplers: rows in parallel, a row's pixels in order. With
+/// `RECORD`, a sample's hit goes to its pixel in its row of `aovs` whenever it is the
+/// pixel's [`NearestSample`] so far; without, the loop does not know the AOVs exist.
+fn sample_rows<const RECORD: bool, P: PixelSampler, T>(
+    sampler: &P,
+    region: Region,
+    trace: &T,
+    progress: &ProgressBar,
+    aovs: Vec<HitRow<'_>>,
+) -> SampledImage
+where
+    T: Fn(CameraSample, &mut RayStats) -> (Rgb, FirstHit) + Sync,
+{
+    let (width, height) = (region.width(), region.height());
+    let mut image = Image::new(width, height);
+    let mut rays_per_pixel = Channel::filled(width, height, 0.0);
+    let mut work_per_pixel = Channel::filled(width, height, 0.0);
+    let mut secondary_per_pixel = Channel::filled(width, height, 0.0);
+    let row = width as usize;
+    let stats = image
+        .pixels_mut()
+        .par_chunks_mut(row)
+        .zip(rays_per_pixel.pixels_mut().par_chunks_mut(row))
+        .zip(work_per_pixel.pixels_mut().par_chunks_mut(row))
+        .zip(secondary_per_pixel.pixels_mut().par_chunks_mut(row))
+        .zip(aovs)
+        .enumerate()
+        .progress_with(progress.clone())
+        .map(|(dk, ((((colors, rays), work), secondary), mut aovs))| {
+            let mut stats = RayStats::default();
+            let k = region.y0 + dk as u32;
+            let counts = rays.iter_mut().zip(work).zip(secondary);
+            for (dj, (px, ((n, cost), tree))) in colors.iter_mut().zip(counts).enumerate() {
+                let j = region.x0 + dj as u32;
+                let before = stats;
+                let mut nearest = NearestSample::NONE;
+                *px = sampler.sample_pixel(j, k, |s| {
+                    let (c, hit) = trace(s, &mut stats);
+                    if RECORD && nearest.offer(j, k, s) {
+                        aovs.set(dj, hit);
+                    }
+                    c
+                });
+                *n = (stats.rays_primary - before.rays_primary) as f32;
+                *cost = (stats.work() - before.work()) as f32;
+                *tree = (stats.secondary() - before.secondary()) as f32;
+            }
+            stats
+        })
+        .reduce(RayStats::default, |mut a, b| {
+            a += b;
+            a
+        });
+    SampledImage { image, stats, rays_per_pixel, work_per_pixel, secondary_per_pixel }
 }
 
 /// One ray through the centre of each pixel (and of the lens): the course's
@@ -362,26 +448,20 @@ impl<A: Aggregate, S: ImageSampler, I: Integrator<A>> Pipeline<'_, A, S, I> {
     /// The colour of the camera ray of `sample` (see [`Camera::sample_ray`]).
     #[inline]
     pub fn trace_primary(&self, sample: CameraSample, stats: &mut RayStats) -> Rgb {
-        self.trace_camera_sample(sample, stats, |_| {})
+        self.trace_camera_sample(sample, stats).0
     }
 
-    /// [`Pipeline::trace_primary`], handing the primary hit to `record` (the depth,
-    /// normal and id AOVs) before shading.
-    #[inline]
-    fn trace_camera_sample<R: FnOnce(Option<&Hit>)>(
-        &self,
-        sample: CameraSample,
-        stats: &mut RayStats,
-        record: R,
-    ) -> Rgb {
+    /// [`Pipeline::trace_primary`] with the primary hit as the depth, normal and id
+    /// AOVs record it.
+    #[inline(always)]
+    fn trace_camera_sample(&self, sample: CameraSample, stats: &mut RayStats) -> (Rgb, FirstHit) {
         let ray = self.camera.sample_ray(sample);
         stats.rays_primary += 1;
         let hit = self.world.intersect(&ray, stats);
         stats.hits_primary += u64::from(hit.is_some());
-        record(hit.as_ref());
         let c = crate::color::saturate(self.integrator.shade(&ray, hit.as_ref(), 0, &self.world, stats));
         stats.non_finite_samples += u64::from(!c.is_finite());
-        c
+        (c, FirstHit::of(hit.as_ref()))
     }
 
     /// Renders the image (and the requested AOVs) in parallel: all of it, or the
@@ -401,6 +481,9 @@ impl<A: Aggregate, S: ImageSampler, I: Integrator<A>> Pipeline<'_, A, S, I> {
         region.check(w, h)?;
         let mut needs = memory::render_needs(region.width(), region.height(), &opts.aovs);
         needs.extend(self.sampler.memory_needs(region));
+        if opts.aovs.wants_primary_hits() {
+            needs.extend(self.sampler.hit_recording_needs(region));
+        }
         let size =
             if region == Region::full(w, h) { format!("{w}×{h}") } else { format!("region {region} of {w}×{h}") };
         memory::check(&size, &needs, MemoryLimit::new(opts.max_memory))?;
@@ -414,11 +497,9 @@ impl<A: Aggregate, S: ImageSampler, I: Integrator<A>> Pipeline<'_, A, S, I> {
         // render without them runs a loop that does not know they exist.
         let (sampled, mut aovs) = if opts.aovs.wants_primary_hits() {
             let mut first_hits = PrimaryHitAovs::new(region, &opts.aovs);
-            let record = first_hits.recorder();
-            let trace =
-                |s: CameraSample, stats: &mut RayStats| self.trace_camera_sample(s, stats, |hit| record.offer(s, hit));
-            let sampled = pool.install(|| self.sampler.render_region(w, h, region, &trace, &bar));
-            drop(record);
+            let trace = |s: CameraSample, stats: &mut RayStats| self.trace_camera_sample(s, stats);
+            let sampled =
+                pool.install(|| self.sampler.render_region_with_hits(w, h, region, &trace, &bar, &mut first_hits));
             (sampled, first_hits.into_buffers())
         } else {
             let trace = |s: CameraSample, stats: &mut RayStats| self.trace_primary(s, stats);

@@ -2,7 +2,7 @@
 //! render loop — exact ray counts, no point traced twice, a3's image as the
 //! one-sample case, and reference images.
 
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 use std::sync::Mutex;
 
 use a4_antialias::Sampling;
@@ -12,7 +12,8 @@ use a4_antialias::samplers::SamplerKind;
 use a4_antialias::supersample::Supersampler;
 use common::aov::AovSet;
 use common::color::Rgb;
-use common::render::{CameraSample, ImageSampler, RenderOptions};
+use common::math::Vec3;
+use common::render::{CameraSample, ImageSampler, PixelSampler, RenderOptions};
 use common::scene::{self, Scene};
 use common::stats::RayStats;
 use indicatif::ProgressBar;
@@ -335,6 +336,85 @@ fn primary_hit_aovs_come_from_the_render_pass() {
     assert_eq!(channel_bits(&one.aovs.depth), channel_bits(&two.aovs.depth));
     assert_eq!(channel_bits(&one.aovs.id), channel_bits(&two.aovs.id));
     assert_eq!(bits(one.aovs.normal.as_ref().unwrap()), bits(two.aovs.normal.as_ref().unwrap()));
+}
+
+/// A pixel sampler's depth, normal and id come from the sample nearest the pixel's
+/// centre among those its own `sample_pixel` call traced (ranked in the frame loop,
+/// without locks). Checked against the samples themselves — recorded by a wrapping
+/// sampler, the nearest chosen here, its ray traced again — with the box filter and
+/// with filters wider than a pixel (where a neighbour's sample can lie nearer a
+/// pixel's centre than any of its own), on one thread and two.
+#[test]
+fn pixel_samplers_aovs_come_from_each_pixels_nearest_own_sample() {
+    struct Recording {
+        inner: Supersampler,
+        samples: Mutex<HashMap<(u32, u32), Vec<CameraSample>>>,
+    }
+    impl PixelSampler for Recording {
+        fn sample_pixel<F: FnMut(CameraSample) -> Rgb>(&self, j: u32, k: u32, mut trace: F) -> Rgb {
+            let mut own = Vec::new();
+            let c = self.inner.sample_pixel(j, k, |s| {
+                own.push(s);
+                trace(s)
+            });
+            self.samples.lock().unwrap().insert((j, k), own);
+            c
+        }
+    }
+    let scene = default_scene(40, 30);
+    let scene = a2_shading::prepare(&scene, 1);
+    let aovs = AovSet { depth: true, normal: true, id: true, ..Default::default() };
+    // Nearest the centre, then by row, column and lens point.
+    let rank = |j: u32, k: u32, s: &CameraSample| {
+        let (dx, dy) = (s.x - j as f32, s.y - k as f32);
+        [dx * dx + dy * dy, dy, dx, s.lens.y, s.lens.x]
+    };
+    let by_rank = |a: &[f32; 5], b: &[f32; 5]| a.iter().zip(b).map(|(p, q)| p.total_cmp(q)).find(|o| o.is_ne());
+    for filter in [FilterKind::Box, FilterKind::Tent, FilterKind::Mitchell] {
+        let inner = Supersampler { kind: SamplerKind::Jittered, spp: 16, filter: Filter::new(filter), lens: false };
+        let sampler = Recording { inner, samples: Mutex::new(HashMap::new()) };
+        let pipeline = a3_accel::pipeline(&scene, &a3_accel::BvhOptions::default()).unwrap().with_sampler(sampler);
+        let one = pipeline.render(&RenderOptions { aovs, threads: Some(1), ..Default::default() }).unwrap();
+        let samples = pipeline.sampler.samples.lock().unwrap().clone();
+        let (depth, id, normal) =
+            (one.aovs.depth.as_ref().unwrap(), one.aovs.id.as_ref().unwrap(), one.aovs.normal.as_ref().unwrap());
+        let mut nearer_from_a_neighbour = 0;
+        for ((j, k), own) in &samples {
+            let key = |s: &CameraSample| rank(*j, *k, s);
+            let nearest = own.iter().min_by(|a, b| by_rank(&key(a), &key(b)).unwrap_or(std::cmp::Ordering::Equal));
+            let nearest = *nearest.expect("every pixel traces a sample");
+            let hit = pipeline.world.intersect(&pipeline.camera.sample_ray(nearest), &mut RayStats::default());
+            let (t, n, object) =
+                hit.map_or((f32::INFINITY, Vec3::ZERO, -1.0), |h| (h.t, h.geometric_normal, h.object as f32));
+            let i = (*k * 40 + *j) as usize;
+            assert_eq!(depth.pixels()[i].to_bits(), t.to_bits(), "{filter:?}: depth of pixel ({j}, {k})");
+            assert_eq!(id.pixels()[i], object, "{filter:?}: id of pixel ({j}, {k})");
+            assert_eq!(normal.pixels()[i].to_array().map(f32::to_bits), n.to_array().map(f32::to_bits));
+            // The samples of the pixels around (j, k): a filter's radius is at most 2.
+            let around = (-2..=2i32).flat_map(|dy| (-2..=2i32).map(move |dx| (dx, dy)));
+            let neighbours = around
+                .filter(|&d| d != (0, 0))
+                .filter_map(|(dx, dy)| samples.get(&(j.wrapping_add_signed(dx), k.wrapping_add_signed(dy))))
+                .flatten();
+            nearer_from_a_neighbour += usize::from(
+                neighbours.into_iter().any(|s| by_rank(&key(s), &key(&nearest)).is_some_and(|o| o.is_lt())),
+            );
+        }
+        assert_eq!(samples.len(), 40 * 30);
+        assert_eq!(
+            nearer_from_a_neighbour > 0,
+            filter != FilterKind::Box,
+            "{filter:?}: {nearer_from_a_neighbour} pixels"
+        );
+        let two = pipeline.render(&RenderOptions { aovs, threads: Some(2), ..Default::default() }).unwrap();
+        assert_eq!(bits(&two.image), bits(&one.image));
+        assert_eq!(bits(two.aovs.normal.as_ref().unwrap()), bits(normal));
+        assert_eq!(
+            two.aovs.depth.unwrap().pixels().iter().map(|d| d.to_bits()).collect::<Vec<_>>(),
+            depth.pixels().iter().map(|d| d.to_bits()).collect::<Vec<_>>()
+        );
+        assert!(id.pixels().contains(&-1.0) && id.pixels().iter().any(|&i| i >= 0.0), "hits and misses");
+    }
 }
 
 /// The adaptive grid is counted before it is allocated: at level 4 a 200×200 image has
