@@ -282,7 +282,7 @@ impl Camera {
     /// aperture is 0, else the thin-lens ray from lens point L towards the point F
     /// of the plane of focus (module docs):
     /// origin `O + (A/2)·(u·Xv + v·Yv)`, direction `normalize((f/d)·p − (A/2)·(u·Xv + v·Yv))`.
-    #[inline]
+    #[inline(always)]
     #[must_use]
     pub fn sample_ray(&self, s: CameraSample) -> Ray {
         if self.lens.is_pinhole() {
