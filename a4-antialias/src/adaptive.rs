@@ -39,7 +39,7 @@ use common::color::Rgb;
 use common::image::{Channel, Image};
 use common::math::Vec2;
 use common::memory::Need;
-use common::render::{CameraSample, ImageSampler, Region, SampledImage};
+use common::render::{CameraSample, ImageSampler, PixelCounts, Region, SampledImage};
 use common::stats::RayStats;
 
 use crate::hash::{LENS, hash_all, unit_float};
@@ -217,13 +217,8 @@ impl ImageSampler for Adaptive {
         let channel = |counts: Vec<u64>| {
             Channel::from_pixels(region.width(), region.height(), counts.into_iter().map(|n| n as f32).collect())
         };
-        SampledImage {
-            image,
-            stats,
-            rays_per_pixel: channel(rays),
-            work_per_pixel: channel(work),
-            secondary_per_pixel: channel(secondary),
-        }
+        let counts = PixelCounts { rays: channel(rays), work: channel(work), secondary: channel(secondary) };
+        SampledImage { image, stats, counts: Some(counts) }
         // assignment: end
     }
 }

@@ -79,6 +79,12 @@ impl AovSet {
         self.depth || self.normal || self.id
     }
 
+    /// True when an AOV of the per-pixel counts (density, cost or tree) is requested.
+    #[must_use]
+    pub fn wants_counts(&self) -> bool {
+        self.density || self.cost || self.tree
+    }
+
     /// True when no AOV is requested.
     #[must_use]
     pub fn is_empty(&self) -> bool {

@@ -104,16 +104,15 @@ pub fn check(size: &str, needs: &[Need], limit: Option<MemoryLimit>) -> Result<(
 }
 
 /// What every render of a `width` × `height` region holds at once: the linear image,
-/// the three per-pixel counters (density, cost, tree), the AOVs asked for and the
-/// 8-bit image PNG encoding makes.
+/// the AOVs asked for (the three per-pixel counts behind density, cost and tree come
+/// together) and the 8-bit image PNG encoding makes.
 #[must_use]
 pub fn render_needs(width: u32, height: u32, aovs: &crate::aov::AovSet) -> Vec<Need> {
     let pixels = u64::from(width) * u64::from(height);
-    let mut needs = vec![
-        Need::of("the image", pixels, 12),
-        Need::of("the per-pixel ray counts", pixels, 12),
-        Need::of("the 8-bit copy for PNG", pixels, 4),
-    ];
+    let mut needs = vec![Need::of("the image", pixels, 12), Need::of("the 8-bit copy for PNG", pixels, 4)];
+    if aovs.wants_counts() {
+        needs.push(Need::of("the per-pixel ray counts", pixels, 12));
+    }
     let aov_bytes = 4 * u64::from(aovs.depth) + 12 * u64::from(aovs.normal) + 4 * u64::from(aovs.id);
     if aov_bytes > 0 {
         needs.push(Need::of("the AOVs", pixels, aov_bytes));
@@ -207,16 +206,20 @@ mod tests {
         let e = check("512000×512000", &needs, limit).unwrap_err();
         assert_eq!(
             e,
-            "512000×512000 needs 3.1 TB for the image (7.3 TB in all); this machine has 24 GB: \
+            "512000×512000 needs 3.1 TB for the image (4.2 TB in all); this machine has 24 GB: \
              render smaller (--size), or allow more with --max-memory"
         );
         assert!(check("1024×1024", &render_needs(1024, 1024, &AovSet::default()), limit).is_ok());
-        // 1024² needs 29 MB (12 + 12 + 4 bytes a pixel), 50 MB with all three AOVs (20 more).
-        let small = Some(MemoryLimit { bytes: 40_000_000, from_option: true });
+        // 1024² needs 17 MB (12 + 4 bytes a pixel), 38 MB with depth, normal and id (20
+        // more), 50 MB with the counts as well (12 more).
+        let small = Some(MemoryLimit { bytes: 30_000_000, from_option: true });
         assert!(check("1024×1024", &render_needs(1024, 1024, &AovSet::default()), small).is_ok());
         let aovs = AovSet { depth: true, normal: true, id: true, ..AovSet::default() };
         let e = check("1024×1024", &render_needs(1024, 1024, &aovs), small).unwrap_err();
-        assert!(e.contains("needs 21 MB for the AOVs (50 MB in all); --max-memory is 40 MB"), "{e}");
+        assert!(e.contains("needs 21 MB for the AOVs (38 MB in all); --max-memory is 30 MB"), "{e}");
+        let counted = AovSet { cost: true, ..aovs };
+        let e = check("1024×1024", &render_needs(1024, 1024, &counted), small).unwrap_err();
+        assert!(e.contains("needs 21 MB for the AOVs (50 MB in all)"), "{e}");
         assert!(check("any", &[Need::of("x", u64::MAX, 2)], None).is_ok(), "no limit known: no check");
         let e = check("huge", &[Need::of("x", u64::MAX, 2), Need::of("y", 5, 5)], limit).unwrap_err();
         assert!(e.contains("18 EB for x"), "{e}");

@@ -25,7 +25,7 @@ use std::time::Instant;
 use indicatif::{ParallelProgressIterator, ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
-use crate::aov::{AovBuffers, AovSet, FirstHit, HitRow, NearestSample, NearestSampleHits, PrimaryHitAovs};
+use crate::aov::{AovBuffers, AovSet, FirstHit, NearestSample, NearestSampleHits, PrimaryHitAovs};
 pub use crate::camera::CameraSample;
 
 use crate::camera::Camera;
@@ -95,44 +95,51 @@ pub trait ImageSampler: Sync {
     where
         T: Fn(CameraSample, &mut RayStats) -> Rgb + Sync;
 
-    /// [`ImageSampler::render_region`], recording in `aovs` each pixel's primary hit
-    /// of its camera sample nearest the pixel's centre, which `trace` returns with the
-    /// colour. By default every sample is offered to a [`NearestSampleHits`], which
-    /// ranks it for the pixel whose square holds it (a4's adaptive grid, whose corners
-    /// are shared); pixel samplers rank each pixel's own samples in the frame loop.
-    fn render_region_with_hits<T>(
+    /// [`ImageSampler::render_region`] recording what `record` asks for, and only
+    /// that: each pixel's primary hit of its camera sample nearest the pixel's centre,
+    /// which `trace` returns with the colour, and the per-pixel counts. By default
+    /// every sample is offered to a [`NearestSampleHits`], which ranks it for the pixel
+    /// whose square holds it (a4's adaptive grid, whose corners are shared); pixel
+    /// samplers rank each pixel's own samples in the frame loop, which records nothing
+    /// it is not asked for.
+    fn render_region_recording<T>(
         &self,
         width: u32,
         height: u32,
         region: Region,
         trace: &T,
         progress: &ProgressBar,
-        aovs: &mut PrimaryHitAovs,
+        record: Record<'_>,
     ) -> SampledImage
     where
         T: Fn(CameraSample, &mut RayStats) -> (Rgb, FirstHit) + Sync,
     {
-        let recorder = NearestSampleHits::new(region);
-        let colour = |s: CameraSample, stats: &mut RayStats| {
-            let (c, hit) = trace(s, stats);
-            recorder.offer(s, hit);
-            c
+        let sampled = if let Some(aovs) = record.hits {
+            let recorder = NearestSampleHits::new(region);
+            let colour = |s: CameraSample, stats: &mut RayStats| {
+                let (c, hit) = trace(s, stats);
+                recorder.offer(s, hit);
+                c
+            };
+            let sampled = self.render_region(width, height, region, &colour, progress);
+            aovs.merge(recorder);
+            sampled
+        } else {
+            self.render_region(width, height, region, &|s, stats| trace(s, stats).0, progress)
         };
-        let sampled = self.render_region(width, height, region, &colour, progress);
-        aovs.merge(recorder);
-        sampled
+        SampledImage { counts: sampled.counts.filter(|_| record.counts), ..sampled }
     }
 
-    /// What [`ImageSampler::render_region_with_hits`] allocates for `region` beyond the
-    /// AOV images themselves: by default a [`NearestSampleHits`].
+    /// What [`ImageSampler::render_region_recording`] allocates to record the primary
+    /// hits of `region` beyond the AOV images themselves: by default a
+    /// [`NearestSampleHits`].
     fn hit_recording_needs(&self, region: Region) -> Vec<Need> {
         let pixels = u64::from(region.width()) * u64::from(region.height());
         vec![Need::of("the AOV recorder", pixels, NearestSampleHits::BYTES_PER_PIXEL)]
     }
 
     /// The memory this sampler allocates for `region` beyond the image and the
-    /// per-pixel counters every render holds (see [`crate::memory`]); nothing by
-    /// default.
+    /// per-pixel counts (see [`crate::memory`]); nothing by default.
     fn memory_needs(&self, _region: Region) -> Vec<Need> {
         Vec::new()
     }
@@ -235,15 +242,57 @@ pub struct SampledImage {
     pub image: Image,
     /// Statistics summed over all rows.
     pub stats: RayStats,
+    /// What each pixel's rays did: always from [`ImageSampler::render_region`], from
+    /// [`ImageSampler::render_region_recording`] when [`Record::counts`] asks.
+    pub counts: Option<PixelCounts>,
+}
+
+/// Per-pixel counts of a render (the density, cost and tree AOVs).
+pub struct PixelCounts {
     /// Primary rays traced for each pixel (they sum to `stats.rays_primary`).
-    pub rays_per_pixel: Channel,
+    pub rays: Channel,
     /// Traversal work of each pixel's rays, of every kind: nodes visited plus
     /// primitives tested (they sum to `stats.work()`; an f32 is exact up to 2²⁴ per
     /// pixel, which brute force on big meshes with many samples can pass).
-    pub work_per_pixel: Channel,
+    pub work: Channel,
     /// Secondary rays (reflection + refraction) spawned by each pixel's samples
     /// (they sum to `stats.secondary()`).
-    pub secondary_per_pixel: Channel,
+    pub secondary: Channel,
+}
+
+impl PixelCounts {
+    /// Zero counts for a `width` × `height` region.
+    #[must_use]
+    pub fn zero(width: u32, height: u32) -> Self {
+        let zero = || Channel::filled(width, height, 0.0);
+        Self { rays: zero(), work: zero(), secondary: zero() }
+    }
+
+    /// The region's rows, top to bottom, for a frame loop that owns them.
+    fn rows(&mut self) -> Vec<CountRow<'_>> {
+        let w = (self.rays.width() as usize).max(1);
+        let (work, secondary) = (self.work.pixels_mut().chunks_mut(w), self.secondary.pixels_mut().chunks_mut(w));
+        let rows = self.rays.pixels_mut().chunks_mut(w).zip(work).zip(secondary);
+        rows.map(|((rays, work), secondary)| CountRow { rays, work, secondary }).collect()
+    }
+}
+
+/// One row of [`PixelCounts`] (empty in a render that does not count).
+#[derive(Default)]
+struct CountRow<'a> {
+    rays: &'a mut [f32],
+    work: &'a mut [f32],
+    secondary: &'a mut [f32],
+}
+
+/// What [`ImageSampler::render_region_recording`] records besides the image and the
+/// statistics.
+pub struct Record<'a> {
+    /// Each pixel's primary hit of its camera sample nearest the centre: the depth,
+    /// normal and id AOVs.
+    pub hits: Option<&'a mut PrimaryHitAovs>,
+    /// [`SampledImage::counts`]: the density, cost and tree AOVs.
+    pub counts: bool,
 }
 
 /// Where a pixel's rays go.
@@ -268,9 +317,8 @@ impl<P: PixelSampler> ImageSampler for P {
     where
         T: Fn(CameraSample, &mut RayStats) -> Rgb + Sync,
     {
-        let no_aovs = (0..region.height()).map(|_| HitRow::default()).collect();
         let trace = |s: CameraSample, stats: &mut RayStats| (trace(s, stats), FirstHit::MISS);
-        sample_rows::<false, _, _>(self, region, &trace, progress, no_aovs)
+        sample_rows(self, region, &trace, progress, Record { hits: None, counts: true })
     }
 
     /// A pixel's depth, normal and id are those of the sample nearest its centre among
@@ -278,19 +326,19 @@ impl<P: PixelSampler> ImageSampler for P {
     /// some of them lie in the neighbours' squares). The rank of the nearest so far is
     /// a local of the frame loop, which owns the pixel's row of AOVs: no lock, and no
     /// memory beyond the AOVs themselves.
-    fn render_region_with_hits<T>(
+    fn render_region_recording<T>(
         &self,
         _width: u32,
         _height: u32,
         region: Region,
         trace: &T,
         progress: &ProgressBar,
-        aovs: &mut PrimaryHitAovs,
+        record: Record<'_>,
     ) -> SampledImage
     where
         T: Fn(CameraSample, &mut RayStats) -> (Rgb, FirstHit) + Sync,
     {
-        sample_rows::<true, _, _>(self, region, trace, progress, aovs.rows())
+        sample_rows(self, region, trace, progress, record)
     }
 
     fn hit_recording_needs(&self, _region: Region) -> Vec<Need> {
@@ -298,52 +346,53 @@ impl<P: PixelSampler> ImageSampler for P {
     }
 }
 
-/// The frame loop of pixel samplers: rows in parallel, a row's pixels in order. With
-/// `RECORD`, a sample's hit goes to its pixel in its row of `aovs` whenever it is the
-/// pixel's [`NearestSample`] so far; without, the loop does not know the AOVs exist.
-fn sample_rows<const RECORD: bool, P: PixelSampler, T>(
+/// The frame loop of pixel samplers: rows in parallel, a row's pixels in order. A
+/// sample's hit goes to its pixel in `record.hits` whenever it is the pixel's
+/// [`NearestSample`] so far; with `record.counts`, each pixel's rays and work are
+/// counted. What is not recorded costs a predictable branch a sample (one loop for
+/// every case keeps `trace` inlined into it).
+fn sample_rows<P: PixelSampler, T>(
     sampler: &P,
     region: Region,
     trace: &T,
     progress: &ProgressBar,
-    aovs: Vec<HitRow<'_>>,
+    record: Record<'_>,
 ) -> SampledImage
 where
     T: Fn(CameraSample, &mut RayStats) -> (Rgb, FirstHit) + Sync,
 {
     let (width, height) = (region.width(), region.height());
     let mut image = Image::new(width, height);
-    let mut rays_per_pixel = Channel::filled(width, height, 0.0);
-    let mut work_per_pixel = Channel::filled(width, height, 0.0);
-    let mut secondary_per_pixel = Channel::filled(width, height, 0.0);
-    let row = width as usize;
+    let (hits, count) = (record.hits.is_some(), record.counts);
+    let mut counts = count.then(|| PixelCounts::zero(width, height));
+    let count_rows = counts.as_mut().map_or_else(|| empty_rows(height), PixelCounts::rows);
+    let hit_rows = record.hits.map_or_else(|| empty_rows(height), PrimaryHitAovs::rows);
     let stats = image
         .pixels_mut()
-        .par_chunks_mut(row)
-        .zip(rays_per_pixel.pixels_mut().par_chunks_mut(row))
-        .zip(work_per_pixel.pixels_mut().par_chunks_mut(row))
-        .zip(secondary_per_pixel.pixels_mut().par_chunks_mut(row))
-        .zip(aovs)
+        .par_chunks_mut(width as usize)
+        .zip(count_rows)
+        .zip(hit_rows)
         .enumerate()
         .progress_with(progress.clone())
-        .map(|(dk, ((((colors, rays), work), secondary), mut aovs))| {
+        .map(|(dk, ((colors, counts), mut hit_row))| {
             let mut stats = RayStats::default();
             let k = region.y0 + dk as u32;
-            let counts = rays.iter_mut().zip(work).zip(secondary);
-            for (dj, (px, ((n, cost), tree))) in colors.iter_mut().zip(counts).enumerate() {
+            for (dj, px) in colors.iter_mut().enumerate() {
                 let j = region.x0 + dj as u32;
                 let before = stats;
                 let mut nearest = NearestSample::NONE;
                 *px = sampler.sample_pixel(j, k, |s| {
                     let (c, hit) = trace(s, &mut stats);
-                    if RECORD && nearest.offer(j, k, s) {
-                        aovs.set(dj, hit);
+                    if hits && nearest.offer(j, k, s) {
+                        hit_row.set(dj, hit);
                     }
                     c
                 });
-                *n = (stats.rays_primary - before.rays_primary) as f32;
-                *cost = (stats.work() - before.work()) as f32;
-                *tree = (stats.secondary() - before.secondary()) as f32;
+                if count {
+                    counts.rays[dj] = (stats.rays_primary - before.rays_primary) as f32;
+                    counts.work[dj] = (stats.work() - before.work()) as f32;
+                    counts.secondary[dj] = (stats.secondary() - before.secondary()) as f32;
+                }
             }
             stats
         })
@@ -351,7 +400,12 @@ where
             a += b;
             a
         });
-    SampledImage { image, stats, rays_per_pixel, work_per_pixel, secondary_per_pixel }
+    SampledImage { image, stats, counts }
+}
+
+/// `height` empty rows of something a render does not record.
+fn empty_rows<R: Default>(height: u32) -> Vec<R> {
+    (0..height).map(|_| R::default()).collect()
 }
 
 /// One ray through the centre of each pixel (and of the lens): the course's
@@ -493,21 +547,18 @@ impl<A: Aggregate, S: ImageSampler, I: Integrator<A>> Pipeline<'_, A, S, I> {
             ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} rows, eta {eta}")
                 .unwrap_or_else(|_| ProgressStyle::default_bar()),
         );
-        // The primary-hit AOVs are recorded from the render's own camera rays; a
-        // render without them runs a loop that does not know they exist.
-        let (sampled, mut aovs) = if opts.aovs.wants_primary_hits() {
-            let mut first_hits = PrimaryHitAovs::new(region, &opts.aovs);
-            let trace = |s: CameraSample, stats: &mut RayStats| self.trace_camera_sample(s, stats);
-            let sampled =
-                pool.install(|| self.sampler.render_region_with_hits(w, h, region, &trace, &bar, &mut first_hits));
-            (sampled, first_hits.into_buffers())
-        } else {
-            let trace = |s: CameraSample, stats: &mut RayStats| self.trace_primary(s, stats);
-            (pool.install(|| self.sampler.render_region(w, h, region, &trace, &bar)), AovBuffers::default())
-        };
-        aovs.density = opts.aovs.density.then_some(sampled.rays_per_pixel);
-        aovs.cost = opts.aovs.cost.then_some(sampled.work_per_pixel);
-        aovs.tree = opts.aovs.tree.then_some(sampled.secondary_per_pixel);
+        // Every AOV is recorded from the render's own camera rays, and only when asked
+        // for: a render without them runs a loop that does not know they exist.
+        let mut first_hits = opts.aovs.wants_primary_hits().then(|| PrimaryHitAovs::new(region, &opts.aovs));
+        let record = Record { hits: first_hits.as_mut(), counts: opts.aovs.wants_counts() };
+        let trace = |s: CameraSample, stats: &mut RayStats| self.trace_camera_sample(s, stats);
+        let sampled = pool.install(|| self.sampler.render_region_recording(w, h, region, &trace, &bar, record));
+        let mut aovs = first_hits.map_or_else(AovBuffers::default, PrimaryHitAovs::into_buffers);
+        if let Some(counts) = sampled.counts {
+            aovs.density = opts.aovs.density.then_some(counts.rays);
+            aovs.cost = opts.aovs.cost.then_some(counts.work);
+            aovs.tree = opts.aovs.tree.then_some(counts.secondary);
+        }
         let (image, stats) = (sampled.image, sampled.stats);
         bar.finish_and_clear();
         let seconds = start.elapsed().as_secs_f64();

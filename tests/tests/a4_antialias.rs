@@ -95,7 +95,7 @@ fn adaptive_traces_no_point_twice() {
         let distinct: HashSet<_> = points.iter().collect();
         assert_eq!(distinct.len(), points.len(), "a point was traced twice at level {level}");
         assert_eq!(out.stats.rays_primary, points.len() as u64);
-        let density: f32 = out.rays_per_pixel.pixels().iter().sum();
+        let density: f32 = out.counts.expect("render_image counts").rays.pixels().iter().sum();
         assert_eq!(density as usize, points.len(), "density sums to the ray count");
     }
 }
@@ -414,6 +414,40 @@ fn pixel_samplers_aovs_come_from_each_pixels_nearest_own_sample() {
             depth.pixels().iter().map(|d| d.to_bits()).collect::<Vec<_>>()
         );
         assert!(id.pixels().contains(&-1.0) && id.pixels().iter().any(|&i| i >= 0.0), "hits and misses");
+    }
+}
+
+/// Each combination of what a render records (primary hits or not, per-pixel counts or
+/// not) runs a frame loop of its own; all of them make the same image, statistics and
+/// AOVs, for a pixel sampler and for the adaptive one.
+#[test]
+fn what_a_render_records_does_not_change_it() {
+    let scene = default_scene(40, 30);
+    let tent = uniform(SamplerKind::Jittered, 4, FilterKind::Tent);
+    let adaptive = Sampling::Adaptive(Adaptive { tolerance: 0.05, max_level: 2 });
+    for sampling in [tent, adaptive] {
+        let sets = ["", "depth", "density,tree", "depth,normal,id,density,cost,tree"];
+        let outs: Vec<_> = sets
+            .iter()
+            .map(|set| a4(&scene, sampling, &RenderOptions { aovs: AovSet::parse(set).unwrap(), ..Default::default() }))
+            .collect();
+        let all = &outs[3].aovs;
+        for (set, out) in sets.iter().zip(&outs) {
+            assert_eq!(bits(&out.image), bits(&outs[0].image), "{sampling:?} with `{set}`");
+            assert_eq!(out.stats, outs[0].stats, "{sampling:?} with `{set}`");
+            let same = |a: &Option<common::image::Channel>, b: &Option<common::image::Channel>| {
+                a.as_ref().is_none_or(|a| a.pixels() == b.as_ref().unwrap().pixels())
+            };
+            assert!(same(&out.aovs.depth, &all.depth) && same(&out.aovs.density, &all.density));
+            assert!(same(&out.aovs.tree, &all.tree), "{sampling:?} with `{set}`");
+            let present = [&out.aovs.depth, &out.aovs.id, &out.aovs.density, &out.aovs.cost, &out.aovs.tree];
+            let present = present.map(Option::is_some);
+            let asked = ["depth", "id", "density", "cost", "tree"].map(|name| set.contains(name));
+            assert_eq!(present, asked, "{sampling:?} with `{set}`");
+            assert_eq!(out.aovs.normal.is_some(), set.contains("normal"));
+        }
+        let density: f32 = all.density.as_ref().unwrap().pixels().iter().sum();
+        assert_eq!(density as u64, outs[0].stats.rays_primary);
     }
 }
 
