@@ -49,7 +49,10 @@ fn main() -> Result<(), String> {
     scene.settings.height = size;
     let scene = a2_shading::prepare(&scene, 1);
     let pipeline = a3_accel::pipeline(&scene, &BvhOptions::default())?;
-    let rays: Vec<_> = (0..size * size).map(|i| pipeline.camera.ray((i % size) as f32, (i / size) as f32)).collect();
+    let rays: Vec<_> = (0..size)
+        .flat_map(|k| (0..size).map(move |j| (j, k)))
+        .map(|(j, k)| pipeline.camera.ray(j as f32, k as f32))
+        .collect();
     let plain = RenderOptions { threads: Some(1), ..RenderOptions::default() };
     let depth = AovSet { depth: true, ..AovSet::default() };
     let with_depth = RenderOptions { aovs: depth, ..plain.clone() };
@@ -75,12 +78,13 @@ fn main() -> Result<(), String> {
             // traced, as the render does: the difference is the ray generation's cost.
             let start = Instant::now();
             let mut stats = RayStats::default();
-            let n = (0..size * size)
-                .filter(|i| {
-                    let r = pipeline.camera.ray((i % size) as f32, (i / size) as f32);
-                    pipeline.world.aggregate.intersect(&r, f32::INFINITY, &mut stats).is_some()
-                })
-                .count();
+            let mut n = 0;
+            for k in 0..size {
+                for j in 0..size {
+                    let r = pipeline.camera.ray(j as f32, k as f32);
+                    n += usize::from(pipeline.world.aggregate.intersect(&r, f32::INFINITY, &mut stats).is_some());
+                }
+            }
             assert!(!runs("traversal") || n == hits, "the same rays hit");
             with_camera.push(start.elapsed().as_secs_f64());
         }

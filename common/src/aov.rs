@@ -273,7 +273,9 @@ impl PrimaryHitAovs {
             .collect()
     }
 
-    /// Takes in what `recorder` recorded (its pixels without a sample stay misses).
+    /// Takes in what `recorder` recorded: every pixel of each row it holds (a pixel
+    /// of such a row without a sample records a miss); rows it never allocated are
+    /// left as they are.
     pub fn merge(&mut self, recorder: NearestSampleHits) {
         for (mut row, recorded) in self.rows().into_iter().zip(recorder.rows) {
             let recorded = recorded.into_inner().unwrap_or_else(PoisonError::into_inner);

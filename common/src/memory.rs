@@ -1,8 +1,8 @@
 //! Memory budgets: what a render will need, checked before anything is allocated.
 //!
 //! A render's big allocations are known from its size before the first ray: the
-//! image and the per-pixel counters, the AOVs asked for, the 8-bit copy PNG encoding
-//! makes, a stage's own buffers (a2's `--downsample` renders k² times the pixels, a4's
+//! image, the AOVs asked for (with the per-pixel counters behind density, cost and
+//! tree), the 8-bit copy PNG encoding makes, a stage's own buffers (a2's `--downsample` renders k² times the pixels, a4's
 //! adaptive grid holds every point of its finest level) and the BVH over the scene's
 //! primitives. [`check`] adds them up and refuses a render that needs more than the
 //! limit, naming the largest part and the size, so that an impossible request (an NFF

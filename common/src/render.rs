@@ -548,16 +548,22 @@ impl<A: Aggregate, S: ImageSampler, I: Integrator<A>> Pipeline<'_, A, S, I> {
                 .unwrap_or_else(|_| ProgressStyle::default_bar()),
         );
         // Every AOV is recorded from the render's own camera rays, and only when asked
-        // for: a render without them runs a loop that does not know they exist.
+        // for: what is not recorded costs a branch a sample and no memory.
         let mut first_hits = opts.aovs.wants_primary_hits().then(|| PrimaryHitAovs::new(region, &opts.aovs));
         let record = Record { hits: first_hits.as_mut(), counts: opts.aovs.wants_counts() };
         let trace = |s: CameraSample, stats: &mut RayStats| self.trace_camera_sample(s, stats);
         let sampled = pool.install(|| self.sampler.render_region_recording(w, h, region, &trace, &bar, record));
         let mut aovs = first_hits.map_or_else(AovBuffers::default, PrimaryHitAovs::into_buffers);
-        if let Some(counts) = sampled.counts {
-            aovs.density = opts.aovs.density.then_some(counts.rays);
-            aovs.cost = opts.aovs.cost.then_some(counts.work);
-            aovs.tree = opts.aovs.tree.then_some(counts.secondary);
+        match sampled.counts {
+            Some(counts) => {
+                aovs.density = opts.aovs.density.then_some(counts.rays);
+                aovs.cost = opts.aovs.cost.then_some(counts.work);
+                aovs.tree = opts.aovs.tree.then_some(counts.secondary);
+            }
+            None if opts.aovs.wants_counts() => {
+                return Err("the image sampler did not count its pixels' rays (density, cost, tree)".into());
+            }
+            None => {}
         }
         let (image, stats) = (sampled.image, sampled.stats);
         bar.finish_and_clear();

@@ -409,6 +409,7 @@ fn pixel_samplers_aovs_come_from_each_pixels_nearest_own_sample() {
         let two = pipeline.render(&RenderOptions { aovs, threads: Some(2), ..Default::default() }).unwrap();
         assert_eq!(bits(&two.image), bits(&one.image));
         assert_eq!(bits(two.aovs.normal.as_ref().unwrap()), bits(normal));
+        assert_eq!(two.aovs.id.as_ref().unwrap().pixels(), id.pixels());
         assert_eq!(
             two.aovs.depth.unwrap().pixels().iter().map(|d| d.to_bits()).collect::<Vec<_>>(),
             depth.pixels().iter().map(|d| d.to_bits()).collect::<Vec<_>>()
@@ -417,29 +418,35 @@ fn pixel_samplers_aovs_come_from_each_pixels_nearest_own_sample() {
     }
 }
 
-/// Each combination of what a render records (primary hits or not, per-pixel counts or
-/// not) runs a frame loop of its own; all of them make the same image, statistics and
-/// AOVs, for a pixel sampler and for the adaptive one.
+/// Whatever a render records (primary hits or not, per-pixel counts or not, each
+/// only when asked for), it makes the same image, statistics and AOVs, for a pixel
+/// sampler and for the adaptive one.
 #[test]
 fn what_a_render_records_does_not_change_it() {
     let scene = default_scene(40, 30);
     let tent = uniform(SamplerKind::Jittered, 4, FilterKind::Tent);
     let adaptive = Sampling::Adaptive(Adaptive { tolerance: 0.05, max_level: 2 });
     for sampling in [tent, adaptive] {
-        let sets = ["", "depth", "density,tree", "depth,normal,id,density,cost,tree"];
+        let sets = ["", "depth", "normal", "id", "density,tree", "cost", "depth,normal,id,density,cost,tree"];
         let outs: Vec<_> = sets
             .iter()
             .map(|set| a4(&scene, sampling, &RenderOptions { aovs: AovSet::parse(set).unwrap(), ..Default::default() }))
             .collect();
-        let all = &outs[3].aovs;
+        let all = &outs[sets.len() - 1].aovs;
         for (set, out) in sets.iter().zip(&outs) {
             assert_eq!(bits(&out.image), bits(&outs[0].image), "{sampling:?} with `{set}`");
             assert_eq!(out.stats, outs[0].stats, "{sampling:?} with `{set}`");
             let same = |a: &Option<common::image::Channel>, b: &Option<common::image::Channel>| {
                 a.as_ref().is_none_or(|a| a.pixels() == b.as_ref().unwrap().pixels())
             };
-            assert!(same(&out.aovs.depth, &all.depth) && same(&out.aovs.density, &all.density));
-            assert!(same(&out.aovs.tree, &all.tree), "{sampling:?} with `{set}`");
+            let channels =
+                |a: &common::aov::AovBuffers| [&a.depth, &a.id, &a.density, &a.cost, &a.tree].map(Clone::clone);
+            for (c, all) in channels(&out.aovs).iter().zip(&channels(all)) {
+                assert!(same(c, all), "{sampling:?} with `{set}`");
+            }
+            if let Some(normal) = &out.aovs.normal {
+                assert_eq!(bits(normal), bits(all.normal.as_ref().unwrap()));
+            }
             let present = [&out.aovs.depth, &out.aovs.id, &out.aovs.density, &out.aovs.cost, &out.aovs.tree];
             let present = present.map(Option::is_some);
             let asked = ["depth", "id", "density", "cost", "tree"].map(|name| set.contains(name));
@@ -463,4 +470,13 @@ fn the_adaptive_grid_counts_against_the_memory_limit() {
     let err = a4_antialias::render(&scene, &options, &capped(100_000_000)).err().expect("refused");
     assert!(err.contains("200×200 needs 225 MB for the adaptive grid"), "{err}");
     assert!(a4_antialias::render(&scene, &options, &capped(300_000_000)).is_ok());
+    // The AOV recorder of the shared corners (36 bytes a pixel) counts too: at level 0 a
+    // 400×400 render needs 10 MB, 16 MB with the depth AOV.
+    let scene = default_scene(400, 400);
+    let level_0 = Sampling::Adaptive(Adaptive { tolerance: 1.0, max_level: 0 });
+    let options = a4_antialias::Options { sampling: level_0, ..options };
+    assert!(a4_antialias::render(&scene, &options, &capped(14_000_000)).is_ok());
+    let depth = RenderOptions { aovs: AovSet::parse("depth").unwrap(), ..capped(14_000_000) };
+    let err = a4_antialias::render(&scene, &options, &depth).err().expect("refused");
+    assert!(err.contains("for the AOV recorder (16 MB in all)"), "{err}");
 }

@@ -3,7 +3,7 @@
 //! `--downsample`, the thin lens and a6's recursion, and tiles written with their
 //! sidecars assemble into the full image byte for byte.
 
-use common::image::{Image, encode_png};
+use common::image::{Channel, Image, encode_png};
 use common::render::{Region, RenderOptions, RenderOutput};
 use common::scene::{self, Scene};
 use common::tile::{self, TileInfo};
@@ -172,6 +172,35 @@ fn density_aov_of_adaptive_tiles_matches_the_full_render_inside() {
         }
         eprintln!("tile {r}: density differs at {border_differs} first-column/row pixels");
     }
+}
+
+/// A pixel sampler's depth, normal, id and density come from each pixel's own samples,
+/// so every tile's AOVs are exactly the full render's, border pixels included, also
+/// with a filter wider than a pixel.
+#[test]
+fn pixel_sampler_aovs_of_tiles_are_the_full_renders() {
+    let tent = Supersampler { kind: SamplerKind::Jittered, spp: 4, filter: Filter::new(FilterKind::Tent), lens: false };
+    let aovs = common::aov::AovSet { depth: true, normal: true, id: true, density: true, ..Default::default() };
+    let render = |region| {
+        let options = Options { sampling: Sampling::Uniform(tent), ..Options::default() };
+        a4_antialias::render(&scene(37, 23), &options, &RenderOptions { region, aovs, ..Default::default() })
+            .unwrap()
+            .output
+    };
+    // The bits of `channel`'s pixels in `r`.
+    let bits = |channel: &Option<Channel>, r: Region| -> Vec<u32> {
+        let c = channel.as_ref().unwrap();
+        (r.y0..r.y1).flat_map(|y| (r.x0..r.x1).map(move |x| c.get(x, y).to_bits())).collect()
+    };
+    let full = render(None);
+    for r in tiles(37, 23) {
+        let (t, own) = (render(Some(r)).aovs, Region { x0: 0, y0: 0, x1: r.width(), y1: r.height() });
+        assert_eq!(bits(&t.depth, own), bits(&full.aovs.depth, r), "depth of tile {r}");
+        assert_eq!(bits(&t.id, own), bits(&full.aovs.id, r), "id of tile {r}");
+        assert_eq!(bits(&t.density, own), bits(&full.aovs.density, r), "density of tile {r}");
+        assert_eq!(t.normal.unwrap(), crop(full.aovs.normal.as_ref().unwrap(), r), "normal of tile {r}");
+    }
+    assert!(full.aovs.id.as_ref().unwrap().pixels().contains(&-1.0), "the view holds misses");
 }
 
 #[test]
