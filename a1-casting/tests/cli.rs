@@ -310,17 +310,17 @@ fn renders_too_big_for_memory_are_refused() {
     let o = run(&[nff.to_str().unwrap(), "-o", out.to_str().unwrap(), "--quiet"]);
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(1), "{err}");
-    assert!(err.contains("99999999×99999999 needs 120 PB for the image (280 PB in all)"), "{err}");
+    assert!(err.contains("99999999×99999999 needs 120 PB for the image (160 PB in all)"), "{err}");
     assert!(err.contains("this machine has") || err.contains("--max-memory is"), "{err}");
 
-    // The cap is the user's when given: a 512² render needs about 7 MB.
+    // The cap is the user's when given: a 512² render needs about 4 MB.
     let size = ["--size", "512x512", "-o", out.to_str().unwrap(), "--quiet"];
-    let o = run(&[&size[..], &["--max-memory", "5MB"]].concat());
+    let o = run(&[&size[..], &["--max-memory", "4MB"]].concat());
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(1), "{err}");
-    assert!(err.contains("512×512 needs 3.1 MB for the image (7.3 MB in all); --max-memory is 5.0 MB"), "{err}");
+    assert!(err.contains("512×512 needs 3.1 MB for the image (4.2 MB in all); --max-memory is 4.0 MB"), "{err}");
     assert!(!out.exists(), "nothing is written");
-    let o = run(&[&size[..], &["--max-memory", "8MB"]].concat());
+    let o = run(&[&size[..], &["--max-memory", "6MB"]].concat());
     assert!(o.status.success(), "{}", stderr(&o));
     // A tile of a huge frame needs only its own pixels.
     let o = run(&["--size", "100000x100000", "--region", "0,0,32,32", "-o", out.to_str().unwrap(), "--quiet"]);

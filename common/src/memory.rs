@@ -85,7 +85,7 @@ fn parse_meminfo(text: &str) -> Option<u64> {
 /// Checks that `needs` fit in `limit` (all of them: they are alive together).
 ///
 /// # Errors
-/// "512000×512000 needs 3.1 TB for the image (3.2 TB in all); this machine has 24 GB",
+/// "512000×512000 needs 3.1 TB for the image (4.2 TB in all); this machine has 24 GB",
 /// with `size` the render's size as the user asked for it.
 pub fn check(size: &str, needs: &[Need], limit: Option<MemoryLimit>) -> Result<(), String> {
     let Some(limit) = limit else { return Ok(()) };

@@ -83,7 +83,8 @@ pub trait ImageSampler: Sync {
     /// (the image must not depend on the thread count; every sample, lens point
     /// included, must come from the pixel and sample index, never from thread state,
     /// and a pixel must come out the same whatever region it is rendered in), ticking
-    /// `progress` once per row done. The result is the region's size.
+    /// `progress` once per row done. The result is the region's size, with its
+    /// [`SampledImage::counts`].
     fn render_region<T>(
         &self,
         width: u32,
@@ -553,6 +554,7 @@ impl<A: Aggregate, S: ImageSampler, I: Integrator<A>> Pipeline<'_, A, S, I> {
         let record = Record { hits: first_hits.as_mut(), counts: opts.aovs.wants_counts() };
         let trace = |s: CameraSample, stats: &mut RayStats| self.trace_camera_sample(s, stats);
         let sampled = pool.install(|| self.sampler.render_region_recording(w, h, region, &trace, &bar, record));
+        bar.finish_and_clear();
         let mut aovs = first_hits.map_or_else(AovBuffers::default, PrimaryHitAovs::into_buffers);
         match sampled.counts {
             Some(counts) => {
@@ -566,7 +568,6 @@ impl<A: Aggregate, S: ImageSampler, I: Integrator<A>> Pipeline<'_, A, S, I> {
             None => {}
         }
         let (image, stats) = (sampled.image, sampled.stats);
-        bar.finish_and_clear();
         let seconds = start.elapsed().as_secs_f64();
         Ok(RenderOutput { image, frame: (w, h), region, aovs, stats, seconds, threads })
     }
