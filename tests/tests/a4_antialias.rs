@@ -42,6 +42,11 @@ fn bits(image: &common::image::Image) -> Vec<u32> {
     image.pixels().iter().flat_map(|p| p.to_array().map(f32::to_bits)).collect()
 }
 
+/// The bits of an AOV channel that must be there.
+fn channel_bits(c: &Option<common::image::Channel>) -> Vec<u32> {
+    c.as_ref().unwrap().pixels().iter().map(|v| v.to_bits()).collect()
+}
+
 #[test]
 fn one_centre_sample_with_the_box_filter_is_a3s_image() {
     let scene = default_scene(96, 72);
@@ -317,9 +322,6 @@ fn primary_hit_aovs_come_from_the_render_pass() {
     let with = RenderOptions { aovs, ..Default::default() };
     let centre = a1_casting::render(&scene, &with).unwrap();
     let regular = a4(&scene, uniform(SamplerKind::Regular, 9, FilterKind::Box), &with);
-    let channel_bits = |c: &Option<common::image::Channel>| -> Vec<u32> {
-        c.as_ref().unwrap().pixels().iter().map(|v| v.to_bits()).collect()
-    };
     assert_eq!(channel_bits(&regular.aovs.depth), channel_bits(&centre.aovs.depth));
     assert_eq!(channel_bits(&regular.aovs.id), channel_bits(&centre.aovs.id));
     assert_eq!(bits(regular.aovs.normal.as_ref().unwrap()), bits(centre.aovs.normal.as_ref().unwrap()));
@@ -410,10 +412,7 @@ fn pixel_samplers_aovs_come_from_each_pixels_nearest_own_sample() {
         assert_eq!(bits(&two.image), bits(&one.image));
         assert_eq!(bits(two.aovs.normal.as_ref().unwrap()), bits(normal));
         assert_eq!(two.aovs.id.as_ref().unwrap().pixels(), id.pixels());
-        assert_eq!(
-            two.aovs.depth.unwrap().pixels().iter().map(|d| d.to_bits()).collect::<Vec<_>>(),
-            depth.pixels().iter().map(|d| d.to_bits()).collect::<Vec<_>>()
-        );
+        assert_eq!(channel_bits(&two.aovs.depth), channel_bits(&one.aovs.depth));
         assert!(id.pixels().contains(&-1.0) && id.pixels().iter().any(|&i| i >= 0.0), "hits and misses");
     }
 }
