@@ -93,6 +93,8 @@ pub struct Tree {
     ids: Vec<PrimId>,
     blocks: Vec<TriangleBlock>,
     lanes: Vec<BlockLanes>,
+    /// Whether every primitive is a triangle (then `lanes` follows from a leaf's count).
+    only_triangles: bool,
     spheres: Vec<Sphere>,
     cones: Vec<Cone>,
     count: usize,
@@ -130,6 +132,7 @@ impl Tree {
         let mut tree = Self {
             bounds: binary.nodes.first().map_or(Aabb::EMPTY, |n| n.bounds),
             count: items.len(),
+            only_triangles: items.iter().all(|i| matches!(i.0, Primitive::Triangle(_))),
             ..Self::default()
         };
         // Lay the leaves out block by block, in the order the nodes name them.
@@ -427,7 +430,15 @@ impl<'s> Bvh<'s> {
                 // Block by block: the prefilter names the lanes a1's kernels must test.
                 let first_block = node.index as usize / 4;
                 let blocks = first_block..first_block + (node.count as usize).div_ceil(4);
-                for (b, (block, &used)) in tree.blocks[blocks.clone()].iter().zip(&tree.lanes[blocks]).enumerate() {
+                for (b, block) in tree.blocks[blocks].iter().enumerate() {
+                    let used = if tree.only_triangles {
+                        // A leaf fills its blocks from lane 0: no need to read which
+                        // lanes are used (on incoherent rays, a cache miss a leaf).
+                        let filled = (node.count as usize).saturating_sub(4 * b).min(4);
+                        BlockLanes { triangles: (1u8 << filled) - 1, others: 0 }
+                    } else {
+                        tree.lanes.get(first_block + b).copied().unwrap_or_default()
+                    };
                     let mut lanes = if used.triangles == 0 {
                         u32::from(used.others)
                     } else {
@@ -438,11 +449,16 @@ impl<'s> Bvh<'s> {
                         let lane = lanes.trailing_zeros() as usize;
                         lanes &= lanes - 1;
                         let i = (first_block + b) * 4 + lane;
-                        let id = tree.ids[i];
-                        let id = PrimId { object: object.unwrap_or(id.object), index: id.index };
-                        let hit = match tree.slots[i] {
-                            Slot::Triangle => self.test_triangle::<ANY>(block.triangle(lane), id, ray, search),
-                            slot => self.test_other::<ANY>(tree, slot, id, ray, search, stack, top),
+                        // A triangle's slot and id are not read unless it is hit:
+                        // on incoherent rays each is a cache line of its own.
+                        let id = || {
+                            let id = tree.ids.get(i).copied().unwrap_or_default();
+                            PrimId { object: object.unwrap_or(id.object), index: id.index }
+                        };
+                        let hit = if used.triangles >> lane & 1 != 0 {
+                            self.test_triangle::<ANY>(block.triangle(lane), id, ray, search)
+                        } else {
+                            self.test_other::<ANY>(tree, tree.slots[i], id(), ray, search, stack, top)
                         };
                         if hit && ANY {
                             return true;
@@ -461,7 +477,7 @@ impl<'s> Bvh<'s> {
     fn test_triangle<const ANY: bool>(
         &self,
         p: [Vec3; 3],
-        id: PrimId,
+        id: impl Fn() -> PrimId,
         ray: &LocalRay,
         search: &mut Search<'_>,
     ) -> bool {
@@ -470,14 +486,12 @@ impl<'s> Bvh<'s> {
             return triangle::intersect(p, tr, search.t_max()).is_some();
         }
         search.offer(
-            id.order(),
+            || id().order(),
             || Retest::Triangle(p, *tr),
             |t_max| {
-                triangle::intersect(p, tr, t_max).map(|h| PrimitiveHit {
-                    t: h.t,
-                    object: id.object,
-                    primitive: id.index,
-                    b: h.b,
+                triangle::intersect(p, tr, t_max).map(|h| {
+                    let id = id();
+                    PrimitiveHit { t: h.t, object: id.object, primitive: id.index, b: h.b }
                 })
             },
         );
@@ -506,7 +520,7 @@ impl<'s> Bvh<'s> {
                     return s.intersect(&ray.ray, search.t_max()).is_some();
                 }
                 search.offer(
-                    id.order(),
+                    || id.order(),
                     || Retest::ByDistance,
                     |t_max| s.intersect(&ray.ray, t_max).map(|t| hit(t, id.index)),
                 );
@@ -518,7 +532,7 @@ impl<'s> Bvh<'s> {
                     return c.intersect(&ray.ray, search.t_max()).is_some();
                 }
                 search.offer(
-                    id.order(),
+                    || id.order(),
                     || Retest::ByDistance,
                     |t_max| c.intersect(&ray.ray, t_max).map(|(t, part)| hit(t, part as u32)),
                 );

@@ -112,16 +112,23 @@ impl<'a> Search<'a> {
         self.t_max
     }
 
-    /// Offers the primitive at scan position `order`: `kernel(t_max)` runs its
+    /// Offers the primitive at scan position `order()`: `kernel(t_max)` runs its
     /// intersection test with the given bound; `retest` says how to run it again.
+    /// The order and the retest are asked for only when the kernel hits (most
+    /// offers miss, and the order is a load the miss never needs).
     #[inline(always)]
-    pub fn offer(&mut self, order: u64, retest: impl FnOnce() -> Retest, kernel: impl Fn(f32) -> Option<PrimitiveHit>) {
+    pub fn offer(
+        &mut self,
+        order: impl FnOnce() -> u64,
+        retest: impl FnOnce() -> Retest,
+        kernel: impl Fn(f32) -> Option<PrimitiveHit>,
+    ) {
         let bound = match &self.closest {
             None => band(self.t_max),
             Some(c) => band(c.hit.t).min(band(self.t_max)),
         };
         let Some(hit) = kernel(bound) else { return };
-        let candidate = Candidate { hit, order, retest: retest() };
+        let candidate = Candidate { hit, order: order(), retest: retest() };
         match self.closest {
             Some(c) if c.hit.t <= hit.t => self.ties.push(candidate),
             Some(c) => {
@@ -180,7 +187,7 @@ mod tests {
         let mut stats = RayStats::default();
         let mut s = Search::new(t_max, &mut stats);
         for &(order, t) in offers {
-            s.offer(order, || Retest::ByDistance, candidate(order, t));
+            s.offer(|| order, || Retest::ByDistance, candidate(order, t));
         }
         s.result().map(|h| u64::from(h.primitive))
     }
@@ -219,7 +226,7 @@ mod tests {
             let mut s = Search::new(f32::INFINITY, &mut stats);
             for i in offers {
                 let p = [left, right][i as usize];
-                s.offer(u64::from(i), || Retest::Triangle(p, tr), kernel(p, i));
+                s.offer(|| u64::from(i), || Retest::Triangle(p, tr), kernel(p, i));
             }
             assert_eq!(s.result().unwrap().primitive, brute, "offered {offers:?}");
         }
