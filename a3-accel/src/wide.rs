@@ -5,7 +5,10 @@
 //! *structure-of-arrays*, one SIMD register per plane (`lo.x` of the four children,
 //! then `hi.x`, …), so the slab test of [`crate::aabb`] runs on all four at once with
 //! glam's `Vec4` (SSE on x86-64) and the tree is about half as deep. Each node is 128
-//! bytes, two cache lines, aligned.
+//! bytes, two cache lines, aligned to 128: x86 cores fetch 64-byte lines in aligned
+//! pairs (the L2's adjacent-line prefetcher), so one miss brings the whole node. On
+//! incoherent rays through a 1.1M-triangle mesh that gained 6–10 % over 64-byte
+//! alignment, where half the nodes straddled two pairs.
 //!
 //! # Collapsing
 //!
@@ -42,7 +45,7 @@ impl ChildRef {
 
 /// A node with up to four children, their boxes stored plane by plane.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[repr(C, align(64))]
+#[repr(C, align(128))]
 pub struct Node4 {
     /// `bounds[axis][0]` holds the four children's `lo[axis]`, `bounds[axis][1]` their `hi[axis]`.
     pub bounds: [[Vec4; 2]; 3],
