@@ -38,7 +38,7 @@ use a2_shading::phong::Phong;
 use a3_accel::{AccelFlags, AccelKind, AccelOptions, Bvh};
 use common::camera::{Camera, ThinLens};
 use common::cli::{Stage, StageOutput};
-use common::render::{Aggregate, Integrator, Pipeline, RenderOptions, RenderOutput};
+use common::render::{Aggregate, Integrator, Pipeline, PixelCenter, RenderOptions, RenderOutput};
 use common::scene::Scene;
 use common::scene::summary::Feature;
 use common::suite::SuiteEntry;
@@ -141,6 +141,7 @@ fn sample<A: Aggregate, S, I: Integrator<A>>(
     opts: &RenderOptions,
 ) -> Result<RenderOutput, String> {
     match *sampling {
+        Sampling::Uniform(s) if s.is_pixel_centre() => p.with_sampler(PixelCenter).render(opts),
         Sampling::Uniform(s) => {
             // Lens points are drawn only for a camera that uses them.
             let lens = !p.camera.lens().is_pinhole();

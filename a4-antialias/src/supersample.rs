@@ -59,6 +59,19 @@ impl Supersampler {
     }
 }
 
+impl Supersampler {
+    /// Whether this sampler is a3's one ray through the pixel centre (and the lens
+    /// centre): one regular sample lands on the centre, and with a filter weight of
+    /// exactly 1 there (box and tent) `1·c / 1` is `c` bit for bit. The render then
+    /// uses a3's [`common::render::PixelCenter`], which gives the same image without
+    /// this sampler's arithmetic per pixel (a square root, two integer divisions and
+    /// the filter's weight: a fifth of a5's one-sample render of the bunny).
+    #[must_use]
+    pub fn is_pixel_centre(&self) -> bool {
+        self.spp == 1 && self.kind == SamplerKind::Regular && self.filter.weight(0.0, 0.0) == 1.0
+    }
+}
+
 impl PixelSampler for Supersampler {
     fn sample_pixel<F: FnMut(CameraSample) -> Rgb>(&self, j: u32, k: u32, mut trace: F) -> Rgb {
         // assignment: begin n filtered samples per pixel
@@ -77,5 +90,43 @@ impl PixelSampler for Supersampler {
         }
         if weights == 0.0 { Rgb::ZERO } else { sum / weights }
         // assignment: end
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::filter::FilterKind;
+
+    /// What [`Supersampler::is_pixel_centre`] promises, so that rendering with a3's
+    /// `PixelCenter` instead gives the same image: its one sample is the pixel centre
+    /// through the lens centre, and the pixel is that sample's colour, bit for bit.
+    #[test]
+    fn a_pixel_centre_sampler_is_a3s_centre_ray_bit_for_bit() {
+        let mut centre_samplers = 0;
+        for kind in SamplerKind::ALL {
+            for filter in [FilterKind::Box, FilterKind::Tent, FilterKind::Gaussian, FilterKind::Mitchell] {
+                for (spp, lens) in [(1, false), (1, true), (4, false)] {
+                    let s = Supersampler { kind, spp, filter: Filter::new(filter), lens };
+                    if !s.is_pixel_centre() {
+                        continue;
+                    }
+                    centre_samplers += 1;
+                    for (j, k) in [(0, 0), (7, 3), (1023, 4095)] {
+                        for colour in [Rgb::new(0.1, 1e-30, 3e38), Rgb::new(1.0 / 3.0, 0.7, f32::MIN_POSITIVE)] {
+                            let mut samples = Vec::new();
+                            let c = s.sample_pixel(j, k, |sample| {
+                                samples.push(sample);
+                                colour
+                            });
+                            assert_eq!(samples, [CameraSample::at(j as f32, k as f32)], "{s:?}");
+                            assert_eq!(c.to_array().map(f32::to_bits), colour.to_array().map(f32::to_bits), "{s:?}");
+                        }
+                    }
+                }
+            }
+        }
+        // One regular sample with the box or the tent filter, with or without a lens.
+        assert_eq!(centre_samplers, 4);
     }
 }
