@@ -27,6 +27,16 @@ pub struct PrimitiveHit {
 /// Builds the full [`Hit`] of `candidate` on `object`, for the world-space `ray`.
 #[must_use]
 pub fn resolve(object: &Object, candidate: PrimitiveHit, ray: &Ray) -> Hit {
+    resolve_with_vertices(object, candidate, ray, None)
+}
+
+/// [`resolve`] for a caller that already holds the hit triangle's vertices (in object
+/// space, exactly the mesh's positions of `candidate.primitive`): a BVH, whose leaf
+/// has just tested them. The hit is the same bit for bit; a mesh without normals,
+/// texture coordinates or per-triangle materials then needs no lookup at all, which
+/// on incoherent rays through a big mesh saves up to four cache misses a hit.
+#[must_use]
+pub fn resolve_with_vertices(object: &Object, candidate: PrimitiveHit, ray: &Ray, vertices: Option<[Vec3; 3]>) -> Hit {
     let local_ray = object.transform.as_ref().map_or(*ray, |t| t.ray_to_object(ray));
     let (sp, shading, material) = match &object.shape {
         Shape::Sphere { center, radius } => {
@@ -44,7 +54,7 @@ pub fn resolve(object: &Object, candidate: PrimitiveHit, ray: &Ray) -> Hit {
             (sp, sp.normal, object.material)
         }
         Shape::Mesh(mesh) => {
-            let (sp, shading) = mesh_surface(mesh, candidate.primitive, candidate.b);
+            let (sp, shading) = mesh_surface(mesh, candidate.primitive, candidate.b, vertices);
             let material =
                 mesh.triangle_materials.get(candidate.primitive as usize).copied().unwrap_or(object.material);
             (sp, shading, material)
@@ -90,15 +100,18 @@ fn triangle_surface(p: [Vec3; 3], b: Vec3) -> SurfacePoint {
 
 /// A mesh triangle's surface point and its shading normal (interpolated vertex
 /// normals where the mesh has them and its mode allows; the face normal otherwise).
-fn mesh_surface(mesh: &Mesh, primitive: u32, b: Vec3) -> (SurfacePoint, Vec3) {
-    let idx = mesh.triangles[primitive as usize].map(|i| i as usize);
-    let mut sp = triangle_surface(idx.map(|i| mesh.positions[i]), b);
+/// `vertices`, when given, are the triangle's positions, read by the caller already.
+fn mesh_surface(mesh: &Mesh, primitive: u32, b: Vec3, vertices: Option<[Vec3; 3]>) -> (SurfacePoint, Vec3) {
+    let idx = || mesh.triangles[primitive as usize].map(|i| i as usize);
+    let mut sp = triangle_surface(vertices.unwrap_or_else(|| idx().map(|i| mesh.positions[i])), b);
     if !mesh.uvs.is_empty() {
+        let idx = idx();
         sp.uv = b.x * mesh.uvs[idx[0]] + b.y * mesh.uvs[idx[1]] + b.z * mesh.uvs[idx[2]];
     }
     let shading = if mesh.normals.is_empty() || mesh.normal_mode == NormalMode::Flat {
         sp.normal
     } else {
+        let idx = idx();
         let n = b.x * mesh.normals[idx[0]] + b.y * mesh.normals[idx[1]] + b.z * mesh.normals[idx[2]];
         n.try_normalize().unwrap_or(sp.normal)
     };
@@ -114,4 +127,60 @@ fn point_to_world(t: &Transform, p: Vec3, error: Vec3) -> (Vec3, Vec3) {
     let translation = m.w_axis.truncate().abs();
     let e = gamma(3) * (abs_m * p.abs() + translation) + (1.0 + gamma(3)) * (abs_m * error);
     (t.point_to_world(p), e)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use common::math::DMat4;
+    use common::scene::Mesh;
+    use std::sync::Arc;
+
+    /// A BVH passes the vertices it tested; the hit must be the one `resolve` finds
+    /// from the mesh itself, bit for bit, whatever the mesh carries.
+    #[test]
+    fn resolving_with_the_vertices_given_is_resolving_from_the_mesh() {
+        let positions = vec![
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(1.0, 0.1, 0.0),
+            Vec3::new(0.2, 1.0, 0.3),
+            Vec3::new(1.3, 1.1, -0.7),
+        ];
+        let full = Mesh {
+            positions: positions.clone(),
+            normals: vec![Vec3::Z, Vec3::new(0.0, 0.6, 0.8), Vec3::X, Vec3::new(0.3, 0.3, 0.9)],
+            uvs: vec![Vec2::ZERO, Vec2::X, Vec2::Y, Vec2::ONE],
+            triangles: vec![[0, 1, 2], [1, 3, 2]],
+            triangle_materials: vec![3, 5],
+            normal_mode: NormalMode::Smooth,
+            ..Mesh::default()
+        };
+        let bare = Mesh { normals: Vec::new(), uvs: Vec::new(), triangle_materials: Vec::new(), ..full.clone() };
+        let moved = Transform::new(DMat4::from_scale_rotation_translation(
+            common::math::DVec3::new(2.0, 0.5, 1.0),
+            common::glam::DQuat::from_rotation_y(0.4),
+            common::math::DVec3::new(3.0, -1.0, 2.0),
+        ))
+        .unwrap();
+        for mesh in [full, bare] {
+            for transform in [None, Some(Box::new(moved))] {
+                let object = Object {
+                    name: None,
+                    shape: Shape::Mesh(Arc::new(mesh.clone())),
+                    material: 1,
+                    transform,
+                    inside_out: false,
+                };
+                for (primitive, b) in [(0, Vec3::new(0.2, 0.3, 0.5)), (1, Vec3::new(0.7, 0.2, 0.1))] {
+                    let vertices = mesh.triangles[primitive].map(|i| positions[i as usize]);
+                    let candidate = PrimitiveHit { t: 2.5, object: 0, primitive: primitive as u32, b };
+                    let ray = Ray::new(Vec3::new(0.4, 0.4, 3.0), Vec3::new(0.01, -0.02, -1.0).normalize());
+                    let from_mesh = resolve(&object, candidate, &ray);
+                    let given = resolve_with_vertices(&object, candidate, &ray, Some(vertices));
+                    assert_eq!(format!("{given:?}"), format!("{from_mesh:?}"));
+                    assert_eq!(given, from_mesh);
+                }
+            }
+        }
+    }
 }

@@ -49,7 +49,7 @@ use std::sync::Arc;
 use a1_casting::brute_force::BruteForce;
 use a1_casting::cone::Cone;
 use a1_casting::sphere::Sphere;
-use a1_casting::surface::{PrimitiveHit, resolve};
+use a1_casting::surface::{PrimitiveHit, resolve_with_vertices};
 use a1_casting::triangle::{self, Shear, TriangleRay};
 use common::glam::BVec4A;
 use common::math::{DVec3, Vec3, Vec4};
@@ -713,8 +713,8 @@ impl Aggregate for Bvh<'_> {
         }
         let mut search = Search::new(t_max, stats);
         self.search::<false>(ray, &mut search);
-        let best = search.result()?;
-        Some(resolve(&self.objects[best.object as usize], best, ray))
+        let (best, vertices) = search.result()?;
+        Some(resolve_with_vertices(&self.objects[best.object as usize], best, ray, vertices))
     }
 
     fn occluded(&self, ray: &Ray, t_max: f32, stats: &mut RayStats) -> bool {

@@ -68,6 +68,15 @@ pub struct Candidate {
 }
 
 impl Candidate {
+    /// The hit, and the vertices of a triangle.
+    #[inline]
+    fn answer(&self) -> (PrimitiveHit, Option<[Vec3; 3]>) {
+        match self.retest {
+            Retest::Triangle(p, _) => (self.hit, Some(p)),
+            Retest::ByDistance => (self.hit, None),
+        }
+    }
+
     /// Whether brute force's test of this primitive with `t_max` hits.
     #[inline]
     fn hits_below(&self, t_max: f32) -> bool {
@@ -149,15 +158,16 @@ impl<'a> Search<'a> {
     }
 
     /// The hit brute force would return: the closest candidate, or, among nearly
-    /// tied ones, the winner of brute force's loop replayed in scene order.
+    /// tied ones, the winner of brute force's loop replayed in scene order; with the
+    /// vertices of a triangle (for [`a1_casting::surface::resolve_with_vertices`]).
     /// (Taken by reference and returning only the hit: a ray's search is not moved
     /// or copied, which on the path of every ray shows.)
     #[must_use]
-    pub fn result(&mut self) -> Option<PrimitiveHit> {
+    pub fn result(&mut self) -> Option<(PrimitiveHit, Option<[Vec3; 3]>)> {
         let closest = self.closest?;
         // Alone and clearly below t_max, the closest candidate is the answer.
         if self.ties.is_empty() && band(closest.hit.t) < self.t_max {
-            return Some(closest.hit);
+            return Some(closest.answer());
         }
         self.ties.push(closest);
         self.ties.sort_unstable_by_key(|c| c.order);
@@ -165,7 +175,7 @@ impl<'a> Search<'a> {
         for c in &self.ties {
             if c.hits_below(current) {
                 current = c.hit.t;
-                winner = Some(c.hit);
+                winner = Some(c.answer());
             }
         }
         winner
@@ -189,7 +199,7 @@ mod tests {
         for &(order, t) in offers {
             s.offer(|| order, || Retest::ByDistance, candidate(order, t));
         }
-        s.result().map(|h| u64::from(h.primitive))
+        s.result().map(|(h, _)| u64::from(h.primitive))
     }
 
     #[test]
@@ -228,7 +238,7 @@ mod tests {
                 let p = [left, right][i as usize];
                 s.offer(|| u64::from(i), || Retest::Triangle(p, tr), kernel(p, i));
             }
-            assert_eq!(s.result().unwrap().primitive, brute, "offered {offers:?}");
+            assert_eq!(s.result().unwrap().0.primitive, brute, "offered {offers:?}");
         }
     }
 }
