@@ -23,9 +23,10 @@
 //! through [`crate::closest`], which keeps the result exactly brute force's. An
 //! any-hit query ([`Bvh::occluded`], for shadow rays) goes on into the farthest
 //! child instead, where what blocks a ray leaving a surface is likelier to be, and
-//! stops at the first primitive that blocks the ray. All per-ray data (inverse direction, the triangle test's
-//! shear) is computed once per ray and space; the triangle part only once a leaf
-//! with triangles is reached.
+//! stops at the first primitive that blocks the ray. All per-ray data (inverse
+//! direction, the triangle test's shear) is computed once per ray and space; the
+//! triangle part only once a leaf with triangles is reached. A closest hit is
+//! resolved with the vertices its leaf tested, not read again from the mesh.
 //!
 //! # Cost of a tiny scene
 //!

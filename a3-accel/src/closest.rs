@@ -160,8 +160,8 @@ impl<'a> Search<'a> {
     /// The hit brute force would return: the closest candidate, or, among nearly
     /// tied ones, the winner of brute force's loop replayed in scene order; with the
     /// vertices of a triangle (for [`a1_casting::surface::resolve_with_vertices`]).
-    /// (Taken by reference and returning only the hit: a ray's search is not moved
-    /// or copied, which on the path of every ray shows.)
+    /// (Taken by reference and returning only what the resolve needs: a ray's search
+    /// is not moved or copied, which on the path of every ray shows.)
     #[must_use]
     pub fn result(&mut self) -> Option<(PrimitiveHit, Option<[Vec3; 3]>)> {
         let closest = self.closest?;

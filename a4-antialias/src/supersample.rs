@@ -57,15 +57,13 @@ impl Supersampler {
         let seed = hash_all(&[pixel_seed(j, k), LENS]);
         self.kind.sample(permute(i, self.spp, seed), self.spp, seed)
     }
-}
 
-impl Supersampler {
     /// Whether this sampler is a3's one ray through the pixel centre (and the lens
     /// centre): one regular sample lands on the centre, and with a filter weight of
     /// exactly 1 there (box and tent) `1·c / 1` is `c` bit for bit. The render then
     /// uses a3's [`common::render::PixelCenter`], which gives the same image without
     /// this sampler's arithmetic per pixel (a square root, two integer divisions and
-    /// the filter's weight: a fifth of a5's one-sample render of the bunny).
+    /// the filter's weight: 0.078 s → 0.066 s for a5's one-sample render of the bunny).
     #[must_use]
     pub fn is_pixel_centre(&self) -> bool {
         self.spp == 1 && self.kind == SamplerKind::Regular && self.filter.weight(0.0, 0.0) == 1.0
