@@ -418,7 +418,7 @@ impl<'s> Bvh<'s> {
             if t_enter > search.cull_distance() {
                 continue;
             }
-            // Down through interior nodes, nearest child first, the others onto the stack.
+            // Down through interior nodes, nearest child first (farthest for any-hit), the others onto the stack.
             while !node.is_leaf() {
                 search.stats.nodes_visited += 1;
                 let n = &tree.nodes[node.index as usize];
