@@ -53,7 +53,7 @@ use a1_casting::sphere::Sphere;
 use a1_casting::surface::{PrimitiveHit, resolve_with_vertices};
 use a1_casting::triangle::{self, Shear, TriangleRay};
 use common::glam::BVec4A;
-use common::math::{DVec3, Vec3, Vec4};
+use common::math::{DVec3, Vec3, Vec3A, Vec4};
 use common::ray::{Hit, Ray};
 use common::render::Aggregate;
 use common::scene::{Mesh, Object, Scene, Shape};
@@ -120,8 +120,10 @@ type Stack = [Entry; STACK_SIZE];
 
 thread_local! {
     /// Each thread's traversal stack, reused from ray to ray so that a ray pays
-    /// neither an allocation nor the initialisation of the array.
-    static STACK: RefCell<Box<Stack>> = RefCell::new(Box::new([(ChildRef::default(), 0.0); STACK_SIZE]));
+    /// neither an allocation nor the initialisation of the array. Initialised at
+    /// compile time and without a destructor, so that reaching it is one address
+    /// computation, with no check of whether it is initialised yet.
+    static STACK: RefCell<Stack> = const { RefCell::new([(ChildRef { index: 0, count: 0 }, 0.0); STACK_SIZE]) };
 }
 
 impl Tree {
@@ -411,65 +413,73 @@ impl<'s> Bvh<'s> {
         } else {
             stack[base & STACK_MASK] = (tree.root, 0.0);
         }
+        // Counted in registers and added to the statistics once, on the way out (a
+        // counter in memory behind `search` would be loaded and stored at every node).
+        let (mut nodes, mut tests) = (0u64, 0u64);
         let mut top = base + 1;
-        while top > base {
-            top -= 1;
-            let (mut node, t_enter) = stack[top & STACK_MASK];
-            if t_enter > search.cull_distance() {
-                continue;
-            }
-            // Down through interior nodes, nearest child first (farthest for any-hit), the others onto the stack.
-            while !node.is_leaf() {
-                search.stats.nodes_visited += 1;
-                let n = &tree.nodes[node.index as usize];
-                let (met, t) = n.hit(&ray.wide, search.cull_distance());
-                (top, node) = match next_children::<ANY>(stack, top, met, t, &n.children) {
-                    Some(next) => next,
-                    None => break,
-                };
-            }
-            if node.is_leaf() {
-                // Block by block: the prefilter names the lanes a1's kernels must test.
-                let first_block = node.index as usize / 4;
-                let blocks = first_block..first_block + (node.count as usize).div_ceil(4);
-                for (b, block) in tree.blocks[blocks].iter().enumerate() {
-                    let used = if tree.only_triangles {
-                        // A leaf fills its blocks from lane 0: no need to read which
-                        // lanes are used (on incoherent rays, a cache miss a leaf).
-                        let filled = (node.count as usize).saturating_sub(4 * b).min(4);
-                        BlockLanes { triangles: (1u8 << filled) - 1, others: 0 }
-                    } else {
-                        tree.lanes.get(first_block + b).copied().unwrap_or_default()
+        let blocked = 'visit: {
+            while top > base {
+                top -= 1;
+                let (mut node, t_enter) = stack[top & STACK_MASK];
+                if t_enter > search.cull_distance() {
+                    continue;
+                }
+                // Down through interior nodes, nearest child first (farthest for any-hit), the others onto the stack.
+                while !node.is_leaf() {
+                    nodes += 1;
+                    let n = &tree.nodes[node.index as usize];
+                    let (met, t) = n.hit(&ray.wide, search.cull_distance());
+                    (top, node) = match next_children::<ANY>(stack, top, met, t, &n.children) {
+                        Some(next) => next,
+                        None => break,
                     };
-                    let mut lanes = if used.triangles == 0 {
-                        u32::from(used.others)
-                    } else {
-                        search.stats.primitive_tests += u64::from(BEFORE[usize::from(used.triangles & 15)][4]);
-                        block.candidates(&ray.prepare_triangles().1, used)
-                    };
-                    while lanes != 0 {
-                        let lane = lanes.trailing_zeros() as usize;
-                        lanes &= lanes - 1;
-                        let i = (first_block + b) * 4 + lane;
-                        // A triangle's slot and id are not read unless it is hit:
-                        // on incoherent rays each is a cache line of its own.
-                        let id = || {
-                            let id = tree.ids.get(i).copied().unwrap_or_default();
-                            PrimId { object: object.unwrap_or(id.object), index: id.index }
-                        };
-                        let hit = if used.triangles >> lane & 1 != 0 {
-                            self.test_triangle::<ANY>(block.triangle(lane), id, ray, search)
+                }
+                if node.is_leaf() {
+                    // Block by block: the prefilter names the lanes a1's kernels must test.
+                    let first_block = node.index as usize / 4;
+                    let blocks = first_block..first_block + (node.count as usize).div_ceil(4);
+                    for (b, block) in tree.blocks[blocks].iter().enumerate() {
+                        let used = if tree.only_triangles {
+                            // A leaf fills its blocks from lane 0: no need to read which
+                            // lanes are used (on incoherent rays, a cache miss a leaf).
+                            let filled = (node.count as usize).saturating_sub(4 * b).min(4);
+                            BlockLanes { triangles: (1u8 << filled) - 1, others: 0 }
                         } else {
-                            self.test_other::<ANY>(tree, tree.slots[i], id(), ray, search, stack, top)
+                            tree.lanes.get(first_block + b).copied().unwrap_or_default()
                         };
-                        if hit && ANY {
-                            return true;
+                        let mut lanes = if used.triangles == 0 {
+                            u32::from(used.others)
+                        } else {
+                            tests += u64::from(BEFORE[usize::from(used.triangles & 15)][4]);
+                            block.candidates(&ray.prepare_triangles().1, used)
+                        };
+                        while lanes != 0 {
+                            let lane = lanes.trailing_zeros() as usize;
+                            lanes &= lanes - 1;
+                            let i = (first_block + b) * 4 + lane;
+                            // A triangle's slot and id are not read unless it is hit:
+                            // on incoherent rays each is a cache line of its own.
+                            let id = || {
+                                let id = tree.ids.get(i).copied().unwrap_or_default();
+                                PrimId { object: object.unwrap_or(id.object), index: id.index }
+                            };
+                            let hit = if used.triangles >> lane & 1 != 0 {
+                                self.test_triangle::<ANY>(block.triangle(lane), id, ray, search)
+                            } else {
+                                self.test_other::<ANY>(tree, tree.slots[i], id(), ray, search, stack, top)
+                            };
+                            if hit && ANY {
+                                break 'visit true;
+                            }
                         }
                     }
                 }
             }
-        }
-        false
+            false
+        };
+        search.stats.nodes_visited += nodes;
+        search.stats.primitive_tests += tests;
+        blocked
     }
 
     /// Tests one triangle with a1's watertight kernel; returns true when it blocks
@@ -702,9 +712,13 @@ fn world_bounds(b: &Aabb, transform: Option<&Transform>, eye: Vec3) -> Aabb {
 /// True when every component is finite and the direction is not zero: the BVH's
 /// own rays. Others (which no camera produces) are answered by brute force, whose
 /// behaviour defines them.
+///
+/// Every ray asks, so the six components are checked in two SIMD registers
+/// (`Vec3A`), not one by one (27 instructions fewer a ray).
 #[inline(always)]
 fn is_finite(ray: &Ray, t_max: f32) -> bool {
-    ray.origin.is_finite() && ray.dir.is_finite() && ray.dir != Vec3::ZERO && !t_max.is_nan()
+    let (o, d) = (Vec3A::from(ray.origin), Vec3A::from(ray.dir));
+    (o.is_finite_mask() & d.is_finite_mask()).all() && d.cmpne(Vec3A::ZERO).any() && !t_max.is_nan()
 }
 
 impl Aggregate for Bvh<'_> {

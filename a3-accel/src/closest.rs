@@ -161,7 +161,9 @@ impl<'a> Search<'a> {
     /// tied ones, the winner of brute force's loop replayed in scene order; with the
     /// vertices of a triangle (for [`a1_casting::surface::resolve_with_vertices`]).
     /// (Taken by reference and returning only what the resolve needs: a ray's search
-    /// is not moved or copied, which on the path of every ray shows.)
+    /// is not moved or copied, which on the path of every ray shows; the common case
+    /// is inlined into the caller, the rare ties are not.)
+    #[inline]
     #[must_use]
     pub fn result(&mut self) -> Option<(PrimitiveHit, Option<[Vec3; 3]>)> {
         let closest = self.closest?;
@@ -169,6 +171,13 @@ impl<'a> Search<'a> {
         if self.ties.is_empty() && band(closest.hit.t) < self.t_max {
             return Some(closest.answer());
         }
+        self.winner_among_ties(closest)
+    }
+
+    /// [`Search::result`] when other candidates lie within the band of the closest
+    /// (or it lies within the band of t_max): brute force's loop, replayed.
+    #[inline(never)]
+    fn winner_among_ties(&mut self, closest: Candidate) -> Option<(PrimitiveHit, Option<[Vec3; 3]>)> {
         self.ties.push(closest);
         self.ties.sort_unstable_by_key(|c| c.order);
         let (mut current, mut winner) = (self.t_max, None);

@@ -1,7 +1,7 @@
 //! The vector types every stage uses (glam), and the floating-point error bounds
 //! that robust intersection and ray spawning are built on.
 
-pub use glam::{DMat4, DVec3, Mat3, Mat4, Vec2, Vec3, Vec4};
+pub use glam::{DMat4, DVec3, Mat3, Mat4, Vec2, Vec3, Vec3A, Vec4};
 
 /// Unit roundoff of `f32`: half the distance from 1 to the next float, 2⁻²⁴.
 pub const MACHINE_EPSILON: f32 = f32::EPSILON * 0.5;
