@@ -9,7 +9,9 @@
 //! many objects use it — and the top level holds one [`Primitive::Instance`] whose box
 //! is the transformed box of that tree. A ray reaching an instance is carried into
 //! object space exactly as brute force carries it (`Transform::ray_to_object`, which
-//! keeps t), and continues down the instance's tree. Memory is then proportional to
+//! keeps t), and continues down the instance's tree (or, when a finite but extreme
+//! transform made the ray infinite, NaN or zero, tests every primitive of that tree as
+//! brute force does, see [`Bvh::scan`]). Memory is then proportional to
 //! the distinct meshes plus a small record per instance.
 //!
 //! # Traversal
@@ -434,50 +436,100 @@ impl<'s> Bvh<'s> {
                         None => break,
                     };
                 }
-                if node.is_leaf() {
-                    // Block by block: the prefilter names the lanes a1's kernels must test.
-                    let first_block = node.index as usize / 4;
-                    let blocks = first_block..first_block + (node.count as usize).div_ceil(4);
-                    for (b, block) in tree.blocks[blocks].iter().enumerate() {
-                        let used = if tree.only_triangles {
-                            // A leaf fills its blocks from lane 0: no need to read which
-                            // lanes are used (on incoherent rays, a cache miss a leaf).
-                            let filled = (node.count as usize).saturating_sub(4 * b).min(4);
-                            BlockLanes { triangles: (1u8 << filled) - 1, others: 0 }
-                        } else {
-                            tree.lanes.get(first_block + b).copied().unwrap_or_default()
-                        };
-                        let mut lanes = if used.triangles == 0 {
-                            u32::from(used.others)
-                        } else {
-                            tests += u64::from(BEFORE[usize::from(used.triangles & 15)][4]);
-                            block.candidates(&ray.prepare_triangles().1, used)
-                        };
-                        while lanes != 0 {
-                            let lane = lanes.trailing_zeros() as usize;
-                            lanes &= lanes - 1;
-                            let i = (first_block + b) * 4 + lane;
-                            // A triangle's slot and id are not read unless it is hit:
-                            // on incoherent rays each is a cache line of its own.
-                            let id = || {
-                                let id = tree.ids.get(i).copied().unwrap_or_default();
-                                PrimId { object: object.unwrap_or(id.object), index: id.index }
-                            };
-                            let hit = if used.triangles >> lane & 1 != 0 {
-                                self.test_triangle::<ANY>(block.triangle(lane), id, ray, search)
-                            } else {
-                                self.test_other::<ANY>(tree, tree.slots[i], id(), ray, search, stack, top)
-                            };
-                            if hit && ANY {
-                                break 'visit true;
-                            }
-                        }
-                    }
+                if node.is_leaf() && self.visit_leaf::<ANY>(tree, node, ray, object, search, stack, top, &mut tests) {
+                    break 'visit true;
                 }
             }
             false
         };
         search.stats.nodes_visited += nodes;
+        search.stats.primitive_tests += tests;
+        blocked
+    }
+
+    /// Tests the primitives of leaf `node`, block by block: the prefilter names the
+    /// lanes a1's kernels must test. Adds the triangles tested to `tests`; returns
+    /// true when an any-hit query found its hit.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn visit_leaf<const ANY: bool>(
+        &self,
+        tree: &Tree,
+        node: ChildRef,
+        ray: &mut LocalRay,
+        object: Option<u32>,
+        search: &mut Search<'_>,
+        stack: &mut Stack,
+        top: usize,
+        tests: &mut u64,
+    ) -> bool {
+        let first_block = node.index as usize / 4;
+        let blocks = first_block..first_block + (node.count as usize).div_ceil(4);
+        for (b, block) in tree.blocks[blocks].iter().enumerate() {
+            let used = if tree.only_triangles {
+                // A leaf fills its blocks from lane 0: no need to read which
+                // lanes are used (on incoherent rays, a cache miss a leaf).
+                let filled = (node.count as usize).saturating_sub(4 * b).min(4);
+                BlockLanes { triangles: (1u8 << filled) - 1, others: 0 }
+            } else {
+                tree.lanes.get(first_block + b).copied().unwrap_or_default()
+            };
+            let mut lanes = if used.triangles == 0 {
+                u32::from(used.others)
+            } else {
+                *tests += u64::from(BEFORE[usize::from(used.triangles & 15)][4]);
+                block.candidates(&ray.prepare_triangles().1, used)
+            };
+            while lanes != 0 {
+                let lane = lanes.trailing_zeros() as usize;
+                lanes &= lanes - 1;
+                let i = (first_block + b) * 4 + lane;
+                // A triangle's slot and id are not read unless it is hit:
+                // on incoherent rays each is a cache line of its own.
+                let id = || {
+                    let id = tree.ids.get(i).copied().unwrap_or_default();
+                    PrimId { object: object.unwrap_or(id.object), index: id.index }
+                };
+                let hit = if used.triangles >> lane & 1 != 0 {
+                    self.test_triangle::<ANY>(block.triangle(lane), id, ray, search)
+                } else {
+                    self.test_other::<ANY>(tree, tree.slots[i], id(), ray, search, stack, top)
+                };
+                if hit && ANY {
+                    return true;
+                }
+            }
+        }
+        false
+    }
+
+    /// Every primitive of `tree`, with no box test: how an instance answers a ray its
+    /// transform made infinite, NaN or zero (a finite but extreme transform can), as
+    /// brute force answers it, which tests every primitive with that ray. No box test
+    /// can be trusted with such a ray: NaN slabs are dropped, so every slot, the
+    /// unused ones too, would be "met". Unused slots are [`ChildRef::default`], which
+    /// names node 0, the root, never a child. Rare, so a `Vec` is its stack.
+    fn scan<const ANY: bool>(
+        &self,
+        tree: &Tree,
+        ray: &mut LocalRay,
+        object: Option<u32>,
+        search: &mut Search<'_>,
+        stack: &mut Stack,
+        top: usize,
+    ) -> bool {
+        let (mut pending, mut tests, mut blocked) = (vec![tree.root], 0, false);
+        while let Some(node) = pending.pop() {
+            if node.is_leaf() {
+                if self.visit_leaf::<ANY>(tree, node, ray, object, search, stack, top, &mut tests) {
+                    blocked = true;
+                    break;
+                }
+            } else if let Some(n) = tree.nodes.get(node.index as usize) {
+                search.stats.nodes_visited += 1;
+                pending.extend(n.children.iter().filter(|&&c| c != ChildRef::default()));
+            }
+        }
         search.stats.primitive_tests += tests;
         blocked
     }
@@ -553,8 +605,11 @@ impl<'s> Bvh<'s> {
                 let Some(inst) = self.instances.get(i as usize) else { return false };
                 let Some(tree) = self.object_trees.get(inst.tree as usize) else { return false };
                 // Into object space exactly as brute force does it.
-                let local = inst.transform.as_ref().map_or(ray.ray, |t| t.ray_to_object(&ray.ray));
-                return self.traverse::<ANY>(tree, &mut LocalRay::new(local), Some(inst.object), search, stack, top);
+                let mut local = LocalRay::new(inst.transform.as_ref().map_or(ray.ray, |t| t.ray_to_object(&ray.ray)));
+                if !is_finite(&local.ray, search.t_max()) {
+                    return self.scan::<ANY>(tree, &mut local, Some(inst.object), search, stack, top);
+                }
+                return self.traverse::<ANY>(tree, &mut local, Some(inst.object), search, stack, top);
             }
             Slot::Triangle | Slot::Empty => {}
         }

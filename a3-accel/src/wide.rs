@@ -49,7 +49,8 @@ impl ChildRef {
 pub struct Node4 {
     /// `bounds[axis][0]` holds the four children's `lo[axis]`, `bounds[axis][1]` their `hi[axis]`.
     pub bounds: [[Vec4; 2]; 3],
-    /// The children (unused slots: an interior reference that is never reached).
+    /// The children. An unused slot holds [`ChildRef::default`], node 0, which is the
+    /// root and so no node's child, behind an inverted box that no finite ray meets.
     pub children: [ChildRef; 4],
 }
 

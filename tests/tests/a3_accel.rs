@@ -506,3 +506,39 @@ fn a_thousand_bunnies() {
     assert!(stats.hits_primary > 100, "{} of the pixels see a bunny", stats.hits_primary);
     assert_eq!(image.count_non_finite(), 0);
 }
+
+/// An instance whose transform is finite but extreme (a scale of 10⁻³⁸, accepted by
+/// `Transform::new`) carries finite world rays into object space as infinite or NaN
+/// ones. The BVH must answer those rays as brute force does, and must finish: the
+/// world-space guard that sends non-finite rays to brute force never sees them.
+#[test]
+fn rays_that_overflow_in_an_instances_space_are_answered_like_brute_force() {
+    let mesh = Arc::new(scene::generate::icosphere(2));
+    for scale in [1e-38, 1e-30, 1e30] {
+        let mut scene = looking_down_z(16);
+        let tiny_or_huge = |offset: f64| Object {
+            name: None,
+            shape: Shape::Mesh(mesh.clone()),
+            material: 0,
+            transform: transform(
+                DMat4::from_translation(DVec3::new(offset, 0.0, 0.0)) * DMat4::from_scale(DVec3::splat(scale)),
+            ),
+            inside_out: false,
+        };
+        scene.objects = vec![tiny_or_huge(0.0), tiny_or_huge(1e-3), sphere_at(2.0)];
+        let (brute, bvh) = (BruteForce::new(&scene), Bvh::new(&scene, &BvhOptions::default()));
+        let mut stats = RayStats::default();
+        // Rays from the camera and from far away, through the instances' origin.
+        let origins = [scene.camera.eye, Vec3::new(0.0, 0.0, 3e4), Vec3::new(1e4, 1e4, 1e4)];
+        for (k, origin) in origins.into_iter().enumerate() {
+            for i in 0..200u64 {
+                let target = (hash_vec(i + 1000 * k as u64) - 0.5) * 2e-3;
+                let ray = Ray::new(origin, (target - origin).normalize());
+                let (a, b) =
+                    (bvh.intersect(&ray, f32::INFINITY, &mut stats), brute.intersect(&ray, f32::INFINITY, &mut stats));
+                assert_eq!(key(&a), key(&b), "scale {scale}, {ray:?}");
+                assert_eq!(bvh.occluded(&ray, 1e9, &mut stats), brute.occluded(&ray, 1e9, &mut stats), "scale {scale}");
+            }
+        }
+    }
+}
