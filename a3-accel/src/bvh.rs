@@ -11,7 +11,7 @@
 //! object space exactly as brute force carries it (`Transform::ray_to_object`, which
 //! keeps t), and continues down the instance's tree (or, when a finite but extreme
 //! transform made the ray infinite, NaN or zero, tests every primitive of that tree as
-//! brute force does, see [`Bvh::scan`]). Memory is then proportional to
+//! brute force does: `Bvh::scan`). Memory is then proportional to
 //! the distinct meshes plus a small record per instance.
 //!
 //! # Traversal
