@@ -125,7 +125,7 @@ thread_local! {
     /// neither an allocation nor the initialisation of the array. Initialised at
     /// compile time and without a destructor, so that reaching it is one address
     /// computation, with no check of whether it is initialised yet.
-    static STACK: RefCell<Stack> = const { RefCell::new([(ChildRef { index: 0, count: 0 }, 0.0); STACK_SIZE]) };
+    static STACK: RefCell<Stack> = const { RefCell::new([(ChildRef::UNUSED, 0.0); STACK_SIZE]) };
 }
 
 impl Tree {
@@ -387,7 +387,7 @@ impl<'s> Bvh<'s> {
             Ok(mut stack) => self.traverse::<ANY>(&self.top, &mut local, None, search, &mut stack, 0),
             // Only if a search ran inside a search on this thread; never in practice.
             Err(_) => {
-                let mut stack = Box::new([(ChildRef::default(), 0.0); STACK_SIZE]);
+                let mut stack = Box::new([(ChildRef::UNUSED, 0.0); STACK_SIZE]);
                 self.traverse::<ANY>(&self.top, &mut local, None, search, &mut stack, 0)
             }
         })
@@ -507,8 +507,8 @@ impl<'s> Bvh<'s> {
     /// transform made infinite, NaN or zero (a finite but extreme transform can), as
     /// brute force answers it, which tests every primitive with that ray. No box test
     /// can be trusted with such a ray: NaN slabs are dropped, so every slot, the
-    /// unused ones too, would be "met". Unused slots are [`ChildRef::default`], which
-    /// names node 0, the root, never a child. Rare, so a `Vec` is its stack.
+    /// unused ones too, would be "met"; here [`ChildRef::UNUSED`] marks them. Rare, so
+    /// a `Vec` is its stack.
     fn scan<const ANY: bool>(
         &self,
         tree: &Tree,
@@ -527,7 +527,7 @@ impl<'s> Bvh<'s> {
                 }
             } else if let Some(n) = tree.nodes.get(node.index as usize) {
                 search.stats.nodes_visited += 1;
-                pending.extend(n.children.iter().filter(|&&c| c != ChildRef::default()));
+                pending.extend(n.children.iter().filter(|&&c| c != ChildRef::UNUSED));
             }
         }
         search.stats.primitive_tests += tests;

@@ -35,6 +35,10 @@ pub struct ChildRef {
 }
 
 impl ChildRef {
+    /// What an unused child slot holds: node 0, which is the root and so no node's
+    /// child (the slot's inverted box keeps finite rays out of it).
+    pub const UNUSED: Self = Self { index: 0, count: 0 };
+
     /// Whether this is a leaf.
     #[inline]
     #[must_use]
@@ -49,8 +53,7 @@ impl ChildRef {
 pub struct Node4 {
     /// `bounds[axis][0]` holds the four children's `lo[axis]`, `bounds[axis][1]` their `hi[axis]`.
     pub bounds: [[Vec4; 2]; 3],
-    /// The children. An unused slot holds [`ChildRef::default`], node 0, which is the
-    /// root and so no node's child, behind an inverted box that no finite ray meets.
+    /// The children; an unused slot holds [`ChildRef::UNUSED`] behind an inverted box.
     pub children: [ChildRef; 4],
 }
 
@@ -83,8 +86,7 @@ impl WideRay {
 
 impl Node4 {
     /// A node whose four slots are all empty.
-    const EMPTY: Self =
-        Self { bounds: [[Vec4::INFINITY, Vec4::NEG_INFINITY]; 3], children: [ChildRef { index: 0, count: 0 }; 4] };
+    const EMPTY: Self = Self { bounds: [[Vec4::INFINITY, Vec4::NEG_INFINITY]; 3], children: [ChildRef::UNUSED; 4] };
 
     /// The slab test of [`crate::aabb::Aabb::hit`] against all four children at once:
     /// which children are met with 0 ≤ t ≤ `t_max` (a lane mask), and their entry distances.
