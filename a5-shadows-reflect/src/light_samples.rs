@@ -48,7 +48,12 @@ pub struct LightPoint {
 
 /// The seed of every random number drawn at one shading point: a hash of the bits of
 /// the `ray` that arrived there and of its `depth` in the ray tree.
-#[inline]
+///
+/// Never inlined: inlined, the compiler hoists the hash out of the light loop and
+/// computes it at every shading point, area lights or not (a hash of seven words
+/// a hit: 2.5 % of a5's render on the point-lit bunny). A call is
+/// made only where [`for_each`] asks for the seed.
+#[inline(never)]
 #[must_use]
 pub fn shading_seed(ray: &Ray, depth: u32) -> u32 {
     let (o, d) = (ray.origin, ray.dir);

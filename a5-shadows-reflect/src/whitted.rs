@@ -124,6 +124,7 @@ struct Node<F> {
 }
 
 impl<A: Aggregate, O: Optics> Integrator<A> for Whitted<O> {
+    #[inline]
     fn shade(&self, ray: &Ray, hit: Option<&Hit>, depth: u32, world: &World<'_, A>, stats: &mut RayStats) -> Rgb {
         // A camera inside a medium sees through it (a6: Beer's law) like any ray.
         let along = hit.map_or(Rgb::ONE, |h| self.optics.along(world.scene, ray, h));
