@@ -1,6 +1,6 @@
 //! Colour: linear RGB in `f32`, and the sRGB transfer curve used once, at output.
 
-use crate::math::Vec3;
+use crate::math::{Vec3, Vec3A};
 
 /// A linear-RGB colour. Components are radiance-like and may exceed 1.
 pub type Rgb = Vec3;
@@ -24,7 +24,9 @@ pub fn srgb_to_linear(c: f32) -> f32 {
 #[inline]
 #[must_use]
 pub fn saturate(c: Rgb) -> Rgb {
-    Vec3::select(c.cmpeq(Vec3::INFINITY), Vec3::splat(f32::MAX), c)
+    // In one SIMD register (`Vec3` would select lane by lane).
+    let c = Vec3A::from(c);
+    Vec3A::select(c.cmpeq(Vec3A::INFINITY), Vec3A::splat(f32::MAX), c).into()
 }
 
 /// One channel as stored in a PNG: clamp to [0, 1], encode to sRGB, round to 8 bits:

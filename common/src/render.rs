@@ -515,7 +515,8 @@ impl<A: Aggregate, S: ImageSampler, I: Integrator<A>> Pipeline<'_, A, S, I> {
         let hit = self.world.intersect(&ray, stats);
         stats.hits_primary += u64::from(hit.is_some());
         let c = crate::color::saturate(self.integrator.shade(&ray, hit.as_ref(), 0, &self.world, stats));
-        stats.non_finite_samples += u64::from(!c.is_finite());
+        // All three lanes in one SIMD comparison (`Vec3::is_finite` tests them one by one).
+        stats.non_finite_samples += u64::from(!crate::math::Vec3A::from(c).is_finite_mask().all());
         (c, FirstHit::of(hit.as_ref()))
     }
 
@@ -570,5 +571,56 @@ impl<A: Aggregate, S: ImageSampler, I: Integrator<A>> Pipeline<'_, A, S, I> {
         let (image, stats) = (sampled.image, sampled.stats);
         let seconds = start.elapsed().as_secs_f64();
         Ok(RenderOutput { image, frame: (w, h), region, aovs, stats, seconds, threads })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Vec3;
+
+    /// Nothing to hit.
+    struct Empty;
+
+    impl Aggregate for Empty {
+        fn intersect(&self, _: &Ray, _: f32, _: &mut RayStats) -> Option<Hit> {
+            None
+        }
+    }
+
+    /// Left half of the image NaN, the top right +∞ in red, the bottom right −∞ in blue.
+    struct Broken;
+
+    impl<A: Aggregate> Integrator<A> for Broken {
+        fn shade(&self, ray: &Ray, _: Option<&Hit>, _: u32, _: &World<'_, A>, _: &mut RayStats) -> Rgb {
+            let (right, up) = (ray.dir.dot(Vec3::X) > 0.0, ray.dir.dot(Vec3::Y) > 0.0);
+            match (right, up) {
+                (false, _) => Rgb::splat(f32::NAN),
+                (true, true) => Rgb::new(f32::INFINITY, 0.0, 0.0),
+                (true, false) => Rgb::new(0.0, 0.0, f32::NEG_INFINITY),
+            }
+        }
+    }
+
+    /// +∞ saturates to `f32::MAX` and is not counted; NaN and −∞ pass through and are.
+    #[test]
+    fn non_finite_samples_are_counted_and_infinite_radiance_saturates() {
+        let mut scene = crate::scene::default_scene(&mut Vec::new()).unwrap();
+        scene.camera.eye = Vec3::ZERO;
+        scene.camera.view = -Vec3::Z;
+        scene.camera.up = Vec3::Y;
+        let camera = Camera::new(scene.camera, 4, 4).unwrap();
+        let pipeline = Pipeline {
+            world: World { scene: &scene, aggregate: Empty },
+            camera,
+            sampler: PixelCenter,
+            integrator: Broken,
+        };
+        let out = pipeline.render(&RenderOptions { threads: Some(1), ..RenderOptions::default() }).unwrap();
+        // Columns 0–1 are the left half, rows 0–1 the top (pixel centres at ±0.5, ±1.5).
+        assert_eq!(out.stats.non_finite_samples, 8 + 4, "8 NaN pixels and 4 −∞ ones");
+        assert!(out.image.get(0, 0).x.is_nan());
+        assert_eq!(out.image.get(3, 0), Rgb::new(f32::MAX, 0.0, 0.0), "+∞ saturates");
+        assert_eq!(out.image.get(3, 3).z, f32::NEG_INFINITY);
     }
 }
