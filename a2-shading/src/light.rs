@@ -27,6 +27,7 @@ pub struct LightSample {
 
 /// How `light` reaches point `p`; `None` where it cannot (a point light exactly at
 /// `p`, where L is undefined, or a spot light's outside).
+#[inline]
 #[must_use]
 pub fn sample(light: &Light, p: Vec3) -> Option<LightSample> {
     match *light {
