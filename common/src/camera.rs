@@ -34,7 +34,7 @@
 //! compact. With A = 0 the camera *is* the pinhole: [`Camera::sample_ray`] then
 //! returns exactly [`Camera::ray`].
 
-use crate::math::{DVec3, Vec2, Vec3};
+use crate::math::{DVec3, Vec2, Vec3, Vec4};
 use crate::ray::Ray;
 
 /// How the camera is placed: the inputs of the lecture's formulas.
@@ -278,6 +278,35 @@ impl Camera {
         Ray::new(self.spec.eye, dir.normalize())
     }
 
+    /// The rays through the centres of pixels `j`, `j+1`, `j+2` and `j+3` of row `k`:
+    /// bit for bit [`Camera::ray`]'s, made four at a time, one SIMD lane a ray, with
+    /// the same operations in the same order, so one square root and one division
+    /// serve four rays. `None` for a thin lens, whose centre rays are
+    /// [`Camera::sample_ray`]'s.
+    ///
+    /// The frame loop's pixels miss the scene in most images; for them the ray is
+    /// most of a pixel's work outside the BVH (`a3-accel`'s `render_rate` example).
+    #[inline(always)]
+    #[must_use]
+    pub fn centre_rays4(&self, j: u32, k: u32) -> Option<[Ray; 4]> {
+        if !self.lens.is_pinhole() {
+            return None;
+        }
+        // Each column converted on its own, as `j as f32` is (j + 1.0 rounds
+        // differently past 2²⁴).
+        let j = Vec4::new(j as f32, (j + 1) as f32, (j + 2) as f32, (j + 3) as f32);
+        let k = k as f32;
+        let (p, sj, sk) = (self.p00_from_eye, self.step_j, k * self.step_k);
+        // p00 + j·step_j − k·step_k and its length, as `Vec3`'s operators and
+        // `normalize` evaluate them: ((x·x + y·y) + z·z), then 1/√.
+        let x = (Vec4::splat(p.x) + j * sj.x) - Vec4::splat(sk.x);
+        let y = (Vec4::splat(p.y) + j * sj.y) - Vec4::splat(sk.y);
+        let z = (Vec4::splat(p.z) + j * sj.z) - Vec4::splat(sk.z);
+        let recip_length = (x * x + y * y + z * z).sqrt().recip();
+        let [x, y, z] = [x, y, z].map(|c| (c * recip_length).to_array());
+        Some(std::array::from_fn(|i| Ray::new(self.spec.eye, Vec3::new(x[i], y[i], z[i]))))
+    }
+
     /// The ray of camera sample `s`: the pinhole ray [`Camera::ray`] exactly when the
     /// aperture is 0, else the thin-lens ray from lens point L towards the point F
     /// of the plane of focus (module docs):
@@ -452,5 +481,36 @@ mod tests {
         assert!(err(CameraSpec { distance: -1.0, ..a1_spec() }, 8, 8).contains("positive"));
         let nan = CameraSpec { eye: Vec3::new(f32::NAN, 0.0, 0.0), ..a1_spec() };
         assert!(err(nan, 8, 8).contains("finite"));
+    }
+
+    /// Four rays at a time are `Camera::ray`'s bit for bit: on skewed, far-off and
+    /// wide cameras, at every column of a few rows, and at columns past 2²⁴ where
+    /// `j + 1.0` would round differently from `(j + 1) as f32`.
+    #[test]
+    fn centre_rays_four_at_a_time_are_the_pinhole_rays_bit_for_bit() {
+        let far = CameraSpec { eye: Vec3::new(1.0e5, -3.0e4, 7.0), ..a1_spec() };
+        let skew = CameraSpec {
+            eye: Vec3::new(0.3, 1.7, -2.9),
+            view: Vec3::new(0.21, -0.33, 0.92),
+            up: Vec3::new(0.1, 1.0, 0.05),
+            fov_degrees: 73.0,
+            distance: 2.5,
+        };
+        let bits = |r: &Ray| [r.origin.to_array(), r.dir.to_array()].map(|v| v.map(f32::to_bits));
+        for (spec, w, h) in [(a1_spec(), 512, 512), (far, 333, 97), (skew, 64, 1000), (a1_spec(), (1 << 24) + 9, 2)] {
+            let cam = Camera::new(spec, w, h).unwrap();
+            let columns = (0..w.min(400)).chain(w.saturating_sub(12)..w - 3);
+            for k in [0, 1, h / 2, h - 1] {
+                for j in columns.clone() {
+                    let four = cam.centre_rays4(j, k).unwrap();
+                    for (i, r) in four.iter().enumerate() {
+                        let one = cam.ray((j + i as u32) as f32, k as f32);
+                        assert_eq!(bits(r), bits(&one), "pixel ({}, {k}) of {w}×{h}", j + i as u32);
+                    }
+                }
+            }
+        }
+        let lens = ThinLens { aperture: 0.1, focus_distance: 2.0 };
+        assert!(Camera::new(a1_spec(), 8, 8).unwrap().with_lens(lens).unwrap().centre_rays4(0, 0).is_none());
     }
 }

@@ -1,6 +1,6 @@
 //! Colour: linear RGB in `f32`, and the sRGB transfer curve used once, at output.
 
-use crate::math::{Vec3, Vec3A};
+use crate::math::Vec3;
 
 /// A linear-RGB colour. Components are radiance-like and may exceed 1.
 pub type Rgb = Vec3;
@@ -24,9 +24,13 @@ pub fn srgb_to_linear(c: f32) -> f32 {
 #[inline]
 #[must_use]
 pub fn saturate(c: Rgb) -> Rgb {
-    // In one SIMD register (`Vec3` would select lane by lane).
-    let c = Vec3A::from(c);
-    Vec3A::select(c.cmpeq(Vec3A::INFINITY), Vec3A::splat(f32::MAX), c).into()
+    // `MAX < v` is false for NaN and true only for +∞: one `minss` a channel.
+    // Channel by channel on purpose: `c` was usually just returned through memory,
+    // and a `Vec3A` made from it is loaded as x and then y, z together, a load that
+    // straddles the two stores the colour was written with (x, y and z). Store
+    // forwarding fails and the load waits for both stores to retire: that wait was a
+    // quarter of the frame loop's time (docs/speed.md).
+    c.map(|v| if f32::MAX < v { f32::MAX } else { v })
 }
 
 /// One channel as stored in a PNG: clamp to [0, 1], encode to sRGB, round to 8 bits:

@@ -72,6 +72,47 @@ pub trait Integrator<A: Aggregate>: Sync {
     fn shade(&self, ray: &Ray, hit: Option<&Hit>, depth: u32, world: &World<'_, A>, stats: &mut RayStats) -> Rgb;
 }
 
+/// What a frame loop traces: the colour of a camera sample and its primary hit. A
+/// [`Pipeline`] is one (its camera, aggregate and integrator), and so is every
+/// `Fn(CameraSample, &mut RayStats) -> (Rgb, FirstHit)`.
+pub trait SampleTracer: Sync {
+    /// The colour arriving along `sample`'s camera ray, and the ray's first hit.
+    fn trace_sample(&self, sample: CameraSample, stats: &mut RayStats) -> (Rgb, FirstHit);
+
+    /// The samples through the centres of pixels `j`, …, `j + 3` of row `k`
+    /// ([`CameraSample::at`]), traced in order, each result handed on as
+    /// `done(i, colour, hit, stats)` once it is known (`stats` then includes pixel
+    /// `j + i`). By default four [`SampleTracer::trace_sample`] calls; a pinhole
+    /// [`Pipeline`] makes the four rays at once ([`Camera::centre_rays4`]).
+    #[inline(always)]
+    fn trace_centres4<F>(&self, j: u32, k: u32, stats: &mut RayStats, done: F)
+    where
+        F: FnMut(usize, Rgb, FirstHit, &RayStats),
+    {
+        trace_centres_one_by_one(self, j, k, stats, done);
+    }
+}
+
+/// [`SampleTracer::trace_centres4`] as four [`SampleTracer::trace_sample`] calls.
+#[inline(always)]
+fn trace_centres_one_by_one<T, F>(tracer: &T, j: u32, k: u32, stats: &mut RayStats, mut done: F)
+where
+    T: SampleTracer + ?Sized,
+    F: FnMut(usize, Rgb, FirstHit, &RayStats),
+{
+    for i in 0..4 {
+        let (c, hit) = tracer.trace_sample(CameraSample::at((j + i) as f32, k as f32), stats);
+        done(i as usize, c, hit, stats);
+    }
+}
+
+impl<F: Fn(CameraSample, &mut RayStats) -> (Rgb, FirstHit) + Sync> SampleTracer for F {
+    #[inline(always)]
+    fn trace_sample(&self, sample: CameraSample, stats: &mut RayStats) -> (Rgb, FirstHit) {
+        self(sample, stats)
+    }
+}
+
 /// How the image plane is sampled, for the whole image at once: most samplers work
 /// pixel by pixel (implement [`PixelSampler`] and this comes for free); a sampler
 /// that shares samples between neighbouring pixels (a4's adaptive supersampling,
@@ -103,7 +144,7 @@ pub trait ImageSampler: Sync {
     /// whose square holds it (a4's adaptive grid, whose corners are shared); pixel
     /// samplers rank each pixel's own samples in the frame loop, which records nothing
     /// it is not asked for.
-    fn render_region_recording<T>(
+    fn render_region_recording<T: SampleTracer>(
         &self,
         width: u32,
         height: u32,
@@ -111,14 +152,11 @@ pub trait ImageSampler: Sync {
         trace: &T,
         progress: &ProgressBar,
         record: Record<'_>,
-    ) -> SampledImage
-    where
-        T: Fn(CameraSample, &mut RayStats) -> (Rgb, FirstHit) + Sync,
-    {
+    ) -> SampledImage {
         let sampled = if let Some(aovs) = record.hits {
             let recorder = NearestSampleHits::new(region);
             let colour = |s: CameraSample, stats: &mut RayStats| {
-                let (c, hit) = trace(s, stats);
+                let (c, hit) = trace.trace_sample(s, stats);
                 recorder.offer(s, hit);
                 c
             };
@@ -126,7 +164,7 @@ pub trait ImageSampler: Sync {
             aovs.merge(recorder);
             sampled
         } else {
-            self.render_region(width, height, region, &|s, stats| trace(s, stats).0, progress)
+            self.render_region(width, height, region, &|s, stats| trace.trace_sample(s, stats).0, progress)
         };
         SampledImage { counts: sampled.counts.filter(|_| record.counts), ..sampled }
     }
@@ -302,6 +340,11 @@ pub trait PixelSampler: Sync {
     /// samples whose image-plane points are in pixel units (integers are pixel
     /// centres, see [`Camera::ray`]).
     fn sample_pixel<F: FnMut(CameraSample) -> Rgb>(&self, j: u32, k: u32, trace: F) -> Rgb;
+
+    /// True when pixel (`j`, `k`) is the one sample `CameraSample::at(j, k)`, as
+    /// [`PixelCenter`]'s pixels are: the frame loop then traces a row four pixels at
+    /// a time ([`SampleTracer::trace_centres4`]) instead of asking `sample_pixel`.
+    const PIXEL_CENTRES: bool = false;
 }
 
 /// Pixel-by-pixel samplers render rows in parallel; each pixel depends on its own
@@ -327,7 +370,7 @@ impl<P: PixelSampler> ImageSampler for P {
     /// some of them lie in the neighbours' squares). The rank of the nearest so far is
     /// a local of the frame loop, which owns the pixel's row of AOVs: no lock, and no
     /// memory beyond the AOVs themselves.
-    fn render_region_recording<T>(
+    fn render_region_recording<T: SampleTracer>(
         &self,
         _width: u32,
         _height: u32,
@@ -335,10 +378,7 @@ impl<P: PixelSampler> ImageSampler for P {
         trace: &T,
         progress: &ProgressBar,
         record: Record<'_>,
-    ) -> SampledImage
-    where
-        T: Fn(CameraSample, &mut RayStats) -> (Rgb, FirstHit) + Sync,
-    {
+    ) -> SampledImage {
         sample_rows(self, region, trace, progress, record)
     }
 
@@ -351,17 +391,15 @@ impl<P: PixelSampler> ImageSampler for P {
 /// sample's hit goes to its pixel in `record.hits` whenever it is the pixel's
 /// [`NearestSample`] so far; with `record.counts`, each pixel's rays and work are
 /// counted. What is not recorded costs a predictable branch a sample (one loop for
-/// every case keeps `trace` inlined into it).
-fn sample_rows<P: PixelSampler, T>(
+/// every case keeps `trace` inlined into it). Samplers of [`PixelSampler::PIXEL_CENTRES`]
+/// have their rows traced four pixels at a time.
+fn sample_rows<P: PixelSampler, T: SampleTracer>(
     sampler: &P,
     region: Region,
     trace: &T,
     progress: &ProgressBar,
     record: Record<'_>,
-) -> SampledImage
-where
-    T: Fn(CameraSample, &mut RayStats) -> (Rgb, FirstHit) + Sync,
-{
+) -> SampledImage {
     let (width, height) = (region.width(), region.height());
     let mut image = Image::new(width, height);
     let (hits, count) = (record.hits.is_some(), record.counts);
@@ -378,21 +416,48 @@ where
         .map(|(dk, ((colors, counts), mut hit_row))| {
             let mut stats = RayStats::default();
             let k = region.y0 + dk as u32;
-            for (dj, px) in colors.iter_mut().enumerate() {
-                let j = region.x0 + dj as u32;
-                let before = stats;
-                let mut nearest = NearestSample::NONE;
-                *px = sampler.sample_pixel(j, k, |s| {
-                    let (c, hit) = trace(s, &mut stats);
-                    if hits && nearest.offer(j, k, s) {
-                        hit_row.set(dj, hit);
-                    }
-                    c
-                });
+            // The statistics at the end of the previous pixel, for its counts.
+            let mut before = stats;
+            let mut count_pixel = |dj: usize, stats: &RayStats| {
                 if count {
                     counts.rays[dj] = (stats.rays_primary - before.rays_primary) as f32;
                     counts.work[dj] = (stats.work() - before.work()) as f32;
                     counts.secondary[dj] = (stats.secondary() - before.secondary()) as f32;
+                    before = *stats;
+                }
+            };
+            if P::PIXEL_CENTRES {
+                // A pixel is one sample, the nearest its centre by construction.
+                let width = colors.len();
+                let mut pixel_done = |dj: usize, c: Rgb, hit: FirstHit, stats: &RayStats| {
+                    colors[dj] = c;
+                    if hits {
+                        hit_row.set(dj, hit);
+                    }
+                    count_pixel(dj, stats);
+                };
+                let quads = width / 4 * 4;
+                for dj in (0..quads).step_by(4) {
+                    let j = region.x0 + dj as u32;
+                    trace.trace_centres4(j, k, &mut stats, |i, c, hit, stats| pixel_done(dj + i, c, hit, stats));
+                }
+                for dj in quads..width {
+                    let j = region.x0 + dj as u32;
+                    let (c, hit) = trace.trace_sample(CameraSample::at(j as f32, k as f32), &mut stats);
+                    pixel_done(dj, c, hit, &stats);
+                }
+            } else {
+                for (dj, px) in colors.iter_mut().enumerate() {
+                    let j = region.x0 + dj as u32;
+                    let mut nearest = NearestSample::NONE;
+                    *px = sampler.sample_pixel(j, k, |s| {
+                        let (c, hit) = trace.trace_sample(s, &mut stats);
+                        if hits && nearest.offer(j, k, s) {
+                            hit_row.set(dj, hit);
+                        }
+                        c
+                    });
+                    count_pixel(dj, &stats);
                 }
             }
             stats
@@ -419,6 +484,8 @@ impl PixelSampler for PixelCenter {
     fn sample_pixel<F: FnMut(CameraSample) -> Rgb>(&self, j: u32, k: u32, mut trace: F) -> Rgb {
         trace(CameraSample::at(j as f32, k as f32))
     }
+
+    const PIXEL_CENTRES: bool = true;
 }
 
 /// Everything a render needs: the world, the camera and the two strategies.
@@ -503,20 +570,18 @@ impl<A: Aggregate, S: ImageSampler, I: Integrator<A>> Pipeline<'_, A, S, I> {
     /// The colour of the camera ray of `sample` (see [`Camera::sample_ray`]).
     #[inline]
     pub fn trace_primary(&self, sample: CameraSample, stats: &mut RayStats) -> Rgb {
-        self.trace_camera_sample(sample, stats).0
+        self.trace_sample(sample, stats).0
     }
 
-    /// [`Pipeline::trace_primary`] with the primary hit as the depth, normal and id
-    /// AOVs record it.
+    /// The colour arriving along camera ray `ray`, and its primary hit as the depth,
+    /// normal and id AOVs record it.
     #[inline(always)]
-    fn trace_camera_sample(&self, sample: CameraSample, stats: &mut RayStats) -> (Rgb, FirstHit) {
-        let ray = self.camera.sample_ray(sample);
+    fn trace_camera_ray(&self, ray: &Ray, stats: &mut RayStats) -> (Rgb, FirstHit) {
         stats.rays_primary += 1;
-        let hit = self.world.intersect(&ray, stats);
+        let hit = self.world.intersect(ray, stats);
         stats.hits_primary += u64::from(hit.is_some());
-        let c = crate::color::saturate(self.integrator.shade(&ray, hit.as_ref(), 0, &self.world, stats));
-        // All three lanes in one SIMD comparison (`Vec3::is_finite` tests them one by one).
-        stats.non_finite_samples += u64::from(!crate::math::Vec3A::from(c).is_finite_mask().all());
+        let c = crate::color::saturate(self.integrator.shade(ray, hit.as_ref(), 0, &self.world, stats));
+        stats.non_finite_samples += u64::from(!c.is_finite());
         (c, FirstHit::of(hit.as_ref()))
     }
 
@@ -553,8 +618,7 @@ impl<A: Aggregate, S: ImageSampler, I: Integrator<A>> Pipeline<'_, A, S, I> {
         // for: what is not recorded costs a branch a sample and no memory.
         let mut first_hits = opts.aovs.wants_primary_hits().then(|| PrimaryHitAovs::new(region, &opts.aovs));
         let record = Record { hits: first_hits.as_mut(), counts: opts.aovs.wants_counts() };
-        let trace = |s: CameraSample, stats: &mut RayStats| self.trace_camera_sample(s, stats);
-        let sampled = pool.install(|| self.sampler.render_region_recording(w, h, region, &trace, &bar, record));
+        let sampled = pool.install(|| self.sampler.render_region_recording(w, h, region, self, &bar, record));
         bar.finish_and_clear();
         let mut aovs = first_hits.map_or_else(AovBuffers::default, PrimaryHitAovs::into_buffers);
         match sampled.counts {
@@ -571,6 +635,27 @@ impl<A: Aggregate, S: ImageSampler, I: Integrator<A>> Pipeline<'_, A, S, I> {
         let (image, stats) = (sampled.image, sampled.stats);
         let seconds = start.elapsed().as_secs_f64();
         Ok(RenderOutput { image, frame: (w, h), region, aovs, stats, seconds, threads })
+    }
+}
+
+impl<A: Aggregate, S: ImageSampler, I: Integrator<A>> SampleTracer for Pipeline<'_, A, S, I> {
+    #[inline(always)]
+    fn trace_sample(&self, sample: CameraSample, stats: &mut RayStats) -> (Rgb, FirstHit) {
+        self.trace_camera_ray(&self.camera.sample_ray(sample), stats)
+    }
+
+    #[inline(always)]
+    fn trace_centres4<F>(&self, j: u32, k: u32, stats: &mut RayStats, mut done: F)
+    where
+        F: FnMut(usize, Rgb, FirstHit, &RayStats),
+    {
+        let Some(rays) = self.camera.centre_rays4(j, k) else {
+            return trace_centres_one_by_one(self, j, k, stats, done);
+        };
+        for (i, ray) in rays.iter().enumerate() {
+            let (c, hit) = self.trace_camera_ray(ray, stats);
+            done(i, c, hit, stats);
+        }
     }
 }
 

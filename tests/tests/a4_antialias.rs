@@ -479,3 +479,58 @@ fn the_adaptive_grid_counts_against_the_memory_limit() {
     let err = a4_antialias::render(&scene, &options, &depth).err().expect("refused");
     assert!(err.contains("for the AOV recorder (16 MB in all)"), "{err}");
 }
+
+/// The frame loop traces pixel centres four at a time (`PixelSampler::PIXEL_CENTRES`,
+/// `Camera::centre_rays4`) and the rest of a row one by one. Against the same centre
+/// samples asked for one pixel at a time, through `sample_pixel`: the same image,
+/// statistics and AOVs (counts of the glass's secondary rays included), bit for bit,
+/// for every remainder of the width by 4, for regions that start inside a group of
+/// four, and with a thin lens (whose centre rays are traced one by one).
+#[test]
+fn centre_pixels_traced_four_at_a_time_are_traced_one_at_a_time() {
+    struct OneByOne;
+    impl PixelSampler for OneByOne {
+        fn sample_pixel<F: FnMut(CameraSample) -> Rgb>(&self, j: u32, k: u32, mut trace: F) -> Rgb {
+            trace(CameraSample::at(j as f32, k as f32))
+        }
+    }
+    let bits = |image: &common::image::Image| -> Vec<u32> {
+        image.pixels().iter().flat_map(|p| p.to_array().map(f32::to_bits)).collect()
+    };
+    let channel = |c: &Option<common::image::Channel>| -> Vec<u32> {
+        c.as_ref().expect("asked for").pixels().iter().map(|v| v.to_bits()).collect()
+    };
+    let aovs = AovSet::parse("depth,normal,id,density,cost,tree").unwrap();
+    let lens = common::camera::ThinLens { aperture: 0.05, focus_distance: 3.0 };
+    for (w, region) in [(8, None), (9, None), (10, None), (11, None), (23, Some((3, 2, 18, 7)))] {
+        let scene = load_at(&project_scene("a6-course.toml"), w, 9);
+        let scene = a2_shading::prepare(&scene, 1);
+        let region = region.map(|(x0, y0, x1, y1)| common::render::Region { x0, y0, x1, y1 });
+        for thin_lens in [false, true] {
+            let pipeline = || {
+                let tree = a5_shadows_reflect::ray_tree::RayTree::of(&scene);
+                let optics = a6_refract::glass::Glass::new(&scene);
+                let p = a3_accel::pipeline(&scene, &a3_accel::BvhOptions::default()).unwrap();
+                let p = p.with_integrator(a5_shadows_reflect::whitted::Whitted { tree, optics });
+                p.with_lens(if thin_lens { lens } else { common::camera::ThinLens::PINHOLE }).unwrap()
+            };
+            let (centres, one_by_one) = (pipeline(), pipeline().with_sampler(OneByOne));
+            let opts = RenderOptions { aovs, region, threads: Some(1), ..Default::default() };
+            let (four, one) = (centres.render(&opts).unwrap(), one_by_one.render(&opts).unwrap());
+            let case = format!("width {w}, region {region:?}, thin lens {thin_lens}");
+            assert_eq!(bits(&four.image), bits(&one.image), "{case}: image");
+            assert_eq!(four.stats, one.stats, "{case}: statistics");
+            assert!(four.stats.secondary() > 0, "{case}: the glass spawns rays");
+            for (a, b) in [
+                (&four.aovs.depth, &one.aovs.depth),
+                (&four.aovs.id, &one.aovs.id),
+                (&four.aovs.density, &one.aovs.density),
+                (&four.aovs.cost, &one.aovs.cost),
+                (&four.aovs.tree, &one.aovs.tree),
+            ] {
+                assert_eq!(channel(a), channel(b), "{case}: an AOV");
+            }
+            assert_eq!(bits(four.aovs.normal.as_ref().unwrap()), bits(one.aovs.normal.as_ref().unwrap()), "{case}");
+        }
+    }
+}
