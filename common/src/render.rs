@@ -581,7 +581,9 @@ impl<A: Aggregate, S: ImageSampler, I: Integrator<A>> Pipeline<'_, A, S, I> {
         let hit = self.world.intersect(ray, stats);
         stats.hits_primary += u64::from(hit.is_some());
         let c = crate::color::saturate(self.integrator.shade(ray, hit.as_ref(), 0, &self.world, stats));
-        stats.non_finite_samples += u64::from(!c.is_finite());
+        // `c` is in registers by now (`saturate` loaded it channel by channel): one
+        // SIMD comparison tests all three (`Vec3::is_finite` goes one by one).
+        stats.non_finite_samples += u64::from(!crate::math::Vec3A::from(c).is_finite_mask().all());
         (c, FirstHit::of(hit.as_ref()))
     }
 
