@@ -284,8 +284,8 @@ impl Camera {
     /// serve four rays. `None` for a thin lens, whose centre rays are
     /// [`Camera::sample_ray`]'s.
     ///
-    /// The frame loop's pixels miss the scene in most images; for them the ray is
-    /// most of a pixel's work outside the BVH (`a3-accel`'s `render_rate` example).
+    /// Made one at a time, a ray was 45 of the frame loop's 110 instructions for a
+    /// pixel whose ray misses everything (docs/speed.md).
     #[inline(always)]
     #[must_use]
     pub fn centre_rays4(&self, j: u32, k: u32) -> Option<[Ray; 4]> {

@@ -414,6 +414,9 @@ fn sample_rows<P: PixelSampler, T: SampleTracer>(
         .enumerate()
         .progress_with(progress.clone())
         .map(|(dk, ((colors, counts), mut hit_row))| {
+            // The loop's own copies (behind the closure's references they would be
+            // loaded again after every `intersect` call).
+            let (hits, count) = (hits, count);
             let mut stats = RayStats::default();
             let k = region.y0 + dk as u32;
             // The statistics at the end of the previous pixel, for its counts.
