@@ -575,31 +575,15 @@ impl<'s> Bvh<'s> {
         stack: &mut Stack,
         top: usize,
     ) -> bool {
-        let hit = |t: f32, primitive: u32| PrimitiveHit { t, object: id.object, primitive, b: Vec3::ZERO };
         match slot {
             Slot::Sphere(k) => {
                 let Some(s) = tree.spheres.get(k as usize) else { return false };
-                search.stats.primitive_tests += 1;
-                if ANY {
-                    return s.intersect(&ray.ray, search.t_max()).is_some();
-                }
-                search.offer(
-                    || id.order(),
-                    || Retest::ByDistance,
-                    |t_max| s.intersect(&ray.ray, t_max).map(|t| hit(t, id.index)),
-                );
+                return test_analytic::<ANY>(search, id, |t_max| s.intersect(&ray.ray, t_max).map(|t| (t, id.index)));
             }
             Slot::Cone(k) => {
                 let Some(c) = tree.cones.get(k as usize) else { return false };
-                search.stats.primitive_tests += 1;
-                if ANY {
-                    return c.intersect(&ray.ray, search.t_max()).is_some();
-                }
-                search.offer(
-                    || id.order(),
-                    || Retest::ByDistance,
-                    |t_max| c.intersect(&ray.ray, t_max).map(|(t, part)| hit(t, part as u32)),
-                );
+                let part = |t_max| c.intersect(&ray.ray, t_max).map(|(t, part)| (t, part as u32));
+                return test_analytic::<ANY>(search, id, part);
             }
             Slot::Instance(i) => {
                 let Some(inst) = self.instances.get(i as usize) else { return false };
@@ -615,6 +599,24 @@ impl<'s> Bvh<'s> {
         }
         false
     }
+}
+
+/// One sphere or cone (`intersect(t_max)`: its t and primitive index, if hit below
+/// `t_max`): counted, then either asked whether it blocks the ray (any-hit, the
+/// result) or offered to the closest-hit search (false).
+#[inline(always)]
+fn test_analytic<const ANY: bool>(
+    search: &mut Search<'_>,
+    id: PrimId,
+    intersect: impl Fn(f32) -> Option<(f32, u32)>,
+) -> bool {
+    search.stats.primitive_tests += 1;
+    if ANY {
+        return intersect(search.t_max()).is_some();
+    }
+    let hit = |(t, primitive)| PrimitiveHit { t, object: id.object, primitive, b: Vec3::ZERO };
+    search.offer(|| id.order(), || Retest::ByDistance, |t_max| intersect(t_max).map(hit));
+    false
 }
 
 /// `BEFORE[mask][i]`: how many of the bits of the 4-bit `mask` are below bit i, and
