@@ -40,7 +40,7 @@
 //!   is why the factor uses γ₅ rather than γ₃. A false hit only costs a little time;
 //!   a false miss would lose geometry.
 //!
-//! The stress test T7 (`tests/tests/robustness_bvh.rs`) holds this test, and the 4-wide
+//! The stress test T7 (`tests/tests/robustness_bvh.rs`) holds this test, and the 8-wide
 //! one of [`crate::wide`], to zero false misses on 2·10⁵ rays aimed at the rims of random
 //! and flat boxes at scales 1e-30 … 1e30, with ±0.0 components and origins in the faces'
 //! planes. The naive variant (no factor, near plane by `d ≥ 0`, NaN-propagating min/max)

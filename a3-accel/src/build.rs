@@ -345,7 +345,7 @@ mod tests {
         // Four boxes in one place: one leaf.
         let same = boxes(4, |_| Vec3::ONE);
         assert_eq!(build(&same, 4).nodes.len(), 1);
-        // Four apart: split, and the 4-wide layout makes that a single node.
+        // Four apart: split, and the 8-wide layout makes that a single node.
         let apart = boxes(4, |i| Vec3::splat(i as f32 * 10.0));
         let tree = build(&apart, 4);
         assert!(tree.nodes.len() > 1);

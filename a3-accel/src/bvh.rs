@@ -17,8 +17,8 @@
 //! # Traversal
 //!
 //! Depth-first with a fixed-size stack of (node, entry distance), one per thread and
-//! reused from ray to ray. At a wide node the four child boxes are tested at once
-//! ([`Node4::hit`]); the ray goes on into the nearest child met and the others are
+//! reused from ray to ray. At a wide node the eight child boxes are tested at once
+//! ([`Node8::hit`]); the ray goes on into the nearest child met and the others are
 //! pushed, to be skipped when popped if the ray has meanwhile found a hit nearer
 //! than where it would enter them. A leaf's triangles are tested four at a time by
 //! the SIMD prefilter of [`crate::triangle4`], and the survivors by a1's kernels
@@ -33,12 +33,12 @@
 //! # Cost of a tiny scene
 //!
 //! A scene of a handful of primitives is a single leaf (one box test, then its
-//! primitives) or a single wide node whose four boxes are tested at once: a node
+//! primitives) or a single wide node whose eight boxes are tested at once: a node
 //! test beyond what brute force does, and usually fewer primitive tests.
 //!
 //! # Statistics
 //!
-//! `nodes_visited` counts the box tests of traversal: one per wide node whose four
+//! `nodes_visited` counts the box tests of traversal: one per wide node whose eight
 //! children are tested, and one for the root box when the whole tree is a leaf.
 //! `primitive_tests` counts primitives tested: every triangle of a block the SIMD
 //! prefilter tests, and every other primitive (not the rare tie re-tests of
@@ -67,7 +67,7 @@ use crate::build::{self, MAX_DEPTH};
 use crate::closest::{Retest, Search};
 use crate::primitive::{PrimId, Primitive, Slot, shape_primitives};
 use crate::triangle4::{BlockLanes, BlockRay, TriangleBlock};
-use crate::wide::{ChildRef, Node4, WideRay, collapse};
+use crate::wide::{ChildRef, Node8, WIDTH, WideRay, collapse};
 
 /// How the BVH is built.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -90,7 +90,7 @@ impl Default for BvhOptions {
 /// [`PrimId`]) plus its lane of the block (36).
 #[derive(Clone, Debug, Default)]
 pub struct Tree {
-    nodes: Vec<Node4>,
+    nodes: Vec<Node8>,
     root: ChildRef,
     bounds: Aabb,
     slots: Vec<Slot>,
@@ -108,14 +108,14 @@ pub struct Tree {
 type Entry = (ChildRef, f32);
 
 /// Entries the stack can hold. A tree is at most [`MAX_DEPTH`] deep and a wide node
-/// replaces itself by at most 4 children, so one tree needs at most 3·`MAX_DEPTH` + 1
-/// entries; an instance's tree stacks on top of the world tree's; 4 more slots take
-/// the discarded writes of [`push_farthest_first`]. That is under 512, a power of two, so
-/// indices can be masked with [`STACK_MASK`] (which never changes one) instead of
-/// bounds-checked.
-const STACK_SIZE: usize = 512;
+/// replaces itself by at most [`WIDTH`] children, so one tree needs at most
+/// (`WIDTH` − 1)·`MAX_DEPTH` + 1 entries; an instance's tree stacks on top of the
+/// world tree's; `WIDTH` more slots take the discarded writes of
+/// [`push_farthest_first`]. That is under 1024, a power of two, so indices can be
+/// masked with [`STACK_MASK`] (which never changes one) instead of bounds-checked.
+const STACK_SIZE: usize = 1024;
 const STACK_MASK: usize = STACK_SIZE - 1;
-const _: () = assert!(2 * (3 * MAX_DEPTH + 1) + 4 <= STACK_SIZE);
+const _: () = assert!(2 * ((WIDTH - 1) * MAX_DEPTH + 1) + WIDTH <= STACK_SIZE);
 
 /// A traversal stack.
 type Stack = [Entry; STACK_SIZE];
@@ -221,7 +221,7 @@ impl Tree {
     /// Bytes of the tree's own arrays (nodes, slots, ids, blocks, spheres, cones).
     #[must_use]
     pub fn memory_bytes(&self) -> usize {
-        self.nodes.len() * size_of::<Node4>()
+        self.nodes.len() * size_of::<Node8>()
             + self.slots.len() * (size_of::<Slot>() + size_of::<PrimId>())
             + self.blocks.len() * (size_of::<TriangleBlock>() + size_of::<BlockLanes>())
             + self.spheres.len() * size_of::<Sphere>()
@@ -477,7 +477,7 @@ impl<'s> Bvh<'s> {
             let mut lanes = if used.triangles == 0 {
                 u32::from(used.others)
             } else {
-                *tests += u64::from(BEFORE[usize::from(used.triangles & 15)][4]);
+                *tests += u64::from(LANES_SET[usize::from(used.triangles & 15)]);
                 block.candidates(&ray.prepare_triangles().1, used)
             };
             while lanes != 0 {
@@ -619,27 +619,14 @@ fn test_analytic<const ANY: bool>(
     false
 }
 
-/// `BEFORE[mask][i]`: how many of the bits of the 4-bit `mask` are below bit i, and
-/// `BEFORE[mask][4]` how many there are in all (a table: the baseline x86-64 target
-/// has no popcount instruction).
-const BEFORE: [[u8; 5]; 16] = {
-    let mut table = [[0u8; 5]; 16];
-    let mut mask = 0;
-    while mask < 16 {
-        let mut i = 1;
-        while i <= 4 {
-            table[mask][i] = table[mask][i - 1] + ((mask >> (i - 1)) & 1) as u8;
-            i += 1;
-        }
-        mask += 1;
-    }
-    table
-};
+/// `LANES_SET[mask]`: how many bits of the 4-bit `mask` are set (a table: the
+/// baseline x86-64 target has no popcount instruction).
+const LANES_SET: [u8; 16] = [0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4];
 
 /// Where the ray goes from a node whose children `met` it (entry distances `t`):
 /// `None` when it meets none, else the nearest child and the new top of the stack,
 /// with the others pushed. One child met (the most common case deep in the tree)
-/// needs no stack; two are ordered by one comparison. Three or four are sorted
+/// needs no stack; two are ordered by one comparison. Three or more are sorted
 /// for a closest-hit query, farthest pushed first so that they pop nearest first
 /// (a nearer hit found early culls more); an any-hit query, which stops at the
 /// first hit wherever it is, pushes them unsorted ([`push_farthest_first`]).
@@ -654,38 +641,37 @@ const BEFORE: [[u8; 5]; 16] = {
 fn next_children<const ANY: bool>(
     stack: &mut Stack,
     top: usize,
-    met: BVec4A,
-    t: Vec4,
-    children: &[ChildRef; 4],
+    met: [BVec4A; 2],
+    t: [Vec4; 2],
+    children: &[ChildRef; WIDTH],
 ) -> Option<(usize, ChildRef)> {
-    let mask = met.bitmask() & 15;
+    let mask = (met[0].bitmask() | met[1].bitmask() << 4) & 0xff;
     if mask == 0 {
         return None;
     }
-    let first = mask.trailing_zeros() as usize & 3;
+    let first = mask.trailing_zeros() as usize & 7;
     let rest = mask & (mask - 1);
     if rest == 0 {
         return Some((top, children[first]));
     }
+    let td = entry_distances(t);
     if rest & (rest - 1) == 0 {
-        let second = rest.trailing_zeros() as usize & 3;
-        let td = t.to_array();
+        let second = rest.trailing_zeros() as usize & 7;
         // `next` is entered now, `later` pushed: nearest first, or farthest for any-hit.
         let (next, later) = if (td[second] < td[first]) != ANY { (second, first) } else { (first, second) };
         stack[top & STACK_MASK] = (children[later], td[later]);
         return Some((top + 1, children[next]));
     }
     if ANY {
-        return Some(push_farthest_first(stack, top, met, t, children));
+        return Some(push_farthest_first(stack, top, mask, met, t, children));
     }
-    let td = t.to_array();
-    let mut order = [0usize; 4];
+    let mut order = [0usize; WIDTH];
     let mut n = 0;
     let mut m = mask;
     while m != 0 {
-        let i = m.trailing_zeros() as usize & 3;
+        let i = m.trailing_zeros() as usize & 7;
         m &= m - 1;
-        let mut k = n;
+        let mut k = n & 7;
         while k > 0 && td[order[k - 1]] < td[i] {
             order[k] = order[k - 1];
             k -= 1;
@@ -698,34 +684,43 @@ fn next_children<const ANY: bool>(
         stack[top & STACK_MASK] = (children[i], td[i]);
         top += 1;
     }
-    Some((top, children[order[(n - 1) & 3]]))
+    Some((top, children[order[(n - 1) & 7]]))
 }
 
-/// Of the children met (`met`, with entry distances `t`), returns the farthest and
-/// pushes the others above `top`; returns the new top too (an any-hit query's order,
-/// see [`next_children`]). Without branches: the farthest is found by a SIMD
-/// maximum, and child i of the others goes to slot `top + (others before i)` — a
-/// child not pushed lands on the slot of the next one, which overwrites it, or just
-/// past the new top. The others are not sorted: the query stops at its first hit.
+/// The eight entry distances of [`Node8::hit`] as one array.
+#[inline(always)]
+fn entry_distances(t: [Vec4; 2]) -> [f32; WIDTH] {
+    let (a, b) = (t[0].to_array(), t[1].to_array());
+    [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]]
+}
+
+/// Of the children met (`met`, the bits of `mask`, with entry distances `t`), returns the
+/// farthest and pushes the others above `top`; returns the new top too (an any-hit
+/// query's order, see [`next_children`]). Without branches: the farthest is found by
+/// a SIMD maximum, and child i of the others goes to slot `top + (others before i)`
+/// — a child not pushed lands on the slot of the next one, which overwrites it, or
+/// just past the new top. The others are not sorted: the query stops at its first hit.
 #[inline(always)]
 fn push_farthest_first(
     stack: &mut Stack,
     top: usize,
-    met: BVec4A,
-    t: Vec4,
-    children: &[ChildRef; 4],
+    mask: u32,
+    met: [BVec4A; 2],
+    t: [Vec4; 2],
+    children: &[ChildRef; WIDTH],
 ) -> (usize, ChildRef) {
-    let mask = met.bitmask() as usize & 15;
-    let masked = Vec4::select(met, t, Vec4::NEG_INFINITY);
-    let farthest =
-        (masked.cmpeq(Vec4::splat(masked.max_element())).bitmask() as usize & mask).trailing_zeros() as usize & 3;
-    let others = mask & !(1 << farthest);
-    let before = &BEFORE[others];
-    let td = t.to_array();
-    for i in 0..4 {
-        stack[(top + usize::from(before[i])) & STACK_MASK] = (children[i], td[i]);
+    let masked = [Vec4::select(met[0], t[0], Vec4::NEG_INFINITY), Vec4::select(met[1], t[1], Vec4::NEG_INFINITY)];
+    let farthest = Vec4::splat(masked[0].max(masked[1]).max_element());
+    let at_farthest = masked[0].cmpeq(farthest).bitmask() | masked[1].cmpeq(farthest).bitmask() << 4;
+    let farthest = (at_farthest & mask).trailing_zeros() as usize & 7;
+    let others = mask as usize & !(1 << farthest);
+    let td = entry_distances(t);
+    let mut slot = top;
+    for i in 0..WIDTH {
+        stack[slot & STACK_MASK] = (children[i], td[i]);
+        slot += others >> i & 1;
     }
-    (top + usize::from(before[4]), children[farthest])
+    (slot, children[farthest])
 }
 
 /// The world box of an object-space box under `transform`: its eight corners
@@ -795,5 +790,66 @@ impl Aggregate for Bvh<'_> {
         }
         let mut search = Search::new(t_max, stats);
         self.search::<true>(ray, &mut search)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lanes_set_counts_the_bits() {
+        for (mask, &n) in LANES_SET.iter().enumerate() {
+            assert_eq!(u32::from(n), (mask as u32).count_ones());
+        }
+    }
+
+    /// For every set of children met: each is entered or pushed exactly once, with its
+    /// own entry distance; a closest-hit query enters the nearest and pops the others
+    /// nearest first; an any-hit query enters the farthest.
+    #[test]
+    fn next_children_enters_one_and_pushes_the_others_once() {
+        let children: [ChildRef; WIDTH] = std::array::from_fn(|i| ChildRef { index: 10 + i as u32, count: 0 });
+        let mut stack = Box::new([(ChildRef::UNUSED, 0.0); STACK_SIZE]);
+        for mask in 0u32..256 {
+            // Distinct distances in a scrambled order.
+            let td: [f32; WIDTH] = std::array::from_fn(|i| ((i * 5 + mask as usize) % WIDTH) as f32 + 0.5);
+            let t = [Vec4::from_slice(&td[..4]), Vec4::from_slice(&td[4..])];
+            let met = [0, 4].map(|h| {
+                BVec4A::new(
+                    mask >> h & 1 != 0,
+                    mask >> (h + 1) & 1 != 0,
+                    mask >> (h + 2) & 1 != 0,
+                    mask >> (h + 3) & 1 != 0,
+                )
+            });
+            for any in [false, true] {
+                let base = 7;
+                let next = if any {
+                    next_children::<true>(&mut stack, base, met, t, &children)
+                } else {
+                    next_children::<false>(&mut stack, base, met, t, &children)
+                };
+                let Some((top, entered)) = next else {
+                    assert_eq!(mask, 0);
+                    continue;
+                };
+                let slot = |c: ChildRef| (c.index - 10) as usize;
+                let pushed: Vec<(usize, f32)> = stack[base..top].iter().map(|&(c, d)| (slot(c), d)).collect();
+                let mut seen: Vec<usize> = pushed.iter().map(|p| p.0).chain([slot(entered)]).collect();
+                seen.sort_unstable();
+                let expected: Vec<usize> = (0..WIDTH).filter(|&i| mask >> i & 1 != 0).collect();
+                assert_eq!(seen, expected, "mask {mask:#010b}, any-hit {any}");
+                assert!(pushed.iter().all(|&(i, d)| d == td[i]), "mask {mask:#010b}: a pushed child's distance");
+                let entered_t = td[slot(entered)];
+                if any {
+                    assert!(expected.iter().all(|&i| td[i] <= entered_t), "mask {mask:#010b}: not the farthest");
+                } else {
+                    assert!(expected.iter().all(|&i| td[i] >= entered_t), "mask {mask:#010b}: not the nearest");
+                    // Popped from the top: nearest first.
+                    assert!(pushed.windows(2).all(|w| w[0].1 >= w[1].1), "mask {mask:#010b}: {pushed:?}");
+                }
+            }
+        }
     }
 }

@@ -4,7 +4,7 @@
 //! * [`aabb`]: bounding boxes and the robust ray/box slab test;
 //! * [`primitive`]: the flattened list of everything a ray can be tested against;
 //! * [`build`]: the binned surface-area-heuristic (SAH) build, in parallel;
-//! * [`wide`]: the 4-wide node layout traversal uses (four boxes per SIMD test);
+//! * [`wide`]: the 8-wide node layout traversal uses (four boxes per SIMD test, two tests a node);
 //! * [`triangle4`]: four triangles per SIMD prefilter in front of a1's exact test;
 //! * [`closest`]: keeping the closest hit so that it is *exactly* brute force's;
 //! * [`bvh`]: the two-level BVH — instancing of shared and transformed meshes,

@@ -1,19 +1,25 @@
-//! The 4-wide node layout the traversal uses, and how the binary build is turned into it.
+//! The 8-wide node layout the traversal uses, and how the binary build is turned into it.
 //!
 //! A binary BVH tests one box per node, and a ray typically visits 30–60 nodes on
-//! the way to its hit. A node with four children stores their four boxes
-//! *structure-of-arrays*, one SIMD register per plane (`lo.x` of the four children,
-//! then `hi.x`, …), so the slab test of [`crate::aabb`] runs on all four at once with
-//! glam's `Vec4` (SSE on x86-64) and the tree is about half as deep. Each node is 128
-//! bytes, two cache lines, aligned to 128: x86 cores fetch 64-byte lines in aligned
-//! pairs (the L2's adjacent-line prefetcher), so one miss brings the whole node. On
-//! incoherent rays through a 1.1M-triangle mesh that gained 6–10 % over 64-byte
-//! alignment, where half the nodes straddled two pairs.
+//! the way to its hit. A node with eight children stores their eight boxes
+//! *structure-of-arrays*, plane by plane (`lo.x` of children 0–3, of children 4–7,
+//! then `hi.x`, …), so the slab test of [`crate::aabb`] runs on four children at once
+//! in each of glam's `Vec4` registers (SSE on x86-64), and the tree is about a third
+//! as deep as the binary one. Each node is 256 bytes, four cache lines, aligned to
+//! 128: x86 cores fetch 64-byte lines in aligned pairs (the L2's adjacent-line
+//! prefetcher), so two misses bring the whole node.
+//!
+//! Why eight and not four: a ray's descent is a chain of dependent loads (a node's
+//! test decides which node is read next), and eight children make the chain a third
+//! shorter (shadow rays on the bunny: 6.7 nodes a ray instead of 10.0). The second
+//! group of four lanes costs more instructions (+4 to +7 % a ray), but they are
+//! independent of the first, so the core runs both in the time of one. On the bunny's
+//! rays that was 3–15 % more rays a second (`docs/speed.md`).
 //!
 //! # Collapsing
 //!
 //! The binary SAH tree is converted top-down: a wide node starts with the two
-//! children of a binary node and, while it has fewer than four, replaces the interior
+//! children of a binary node and, while it has fewer than eight, replaces the interior
 //! child with the largest surface area (the one a ray is most likely to enter) by its
 //! two children. Leaves stay leaves. Unused slots get the inverted box
 //! (lo = +∞, hi = −∞), which no ray with a finite origin and direction meets:
@@ -47,14 +53,18 @@ impl ChildRef {
     }
 }
 
-/// A node with up to four children, their boxes stored plane by plane.
+/// Children a node holds: eight, as two groups of four SIMD lanes.
+pub const WIDTH: usize = 8;
+
+/// A node with up to eight children, their boxes stored plane by plane.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C, align(128))]
-pub struct Node4 {
-    /// `bounds[axis][0]` holds the four children's `lo[axis]`, `bounds[axis][1]` their `hi[axis]`.
-    pub bounds: [[Vec4; 2]; 3],
+pub struct Node8 {
+    /// `bounds[axis][0][half]` holds `lo[axis]` of children `4·half .. 4·half + 4`,
+    /// `bounds[axis][1][half]` their `hi[axis]`.
+    pub bounds: [[[Vec4; 2]; 2]; 3],
     /// The children; an unused slot holds [`ChildRef::UNUSED`] behind an inverted box.
-    pub children: [ChildRef; 4],
+    pub children: [ChildRef; WIDTH],
 }
 
 /// What the wide slab test needs of a ray: each origin and inverse-direction
@@ -84,46 +94,49 @@ impl WideRay {
     }
 }
 
-impl Node4 {
-    /// A node whose four slots are all empty.
-    const EMPTY: Self = Self { bounds: [[Vec4::INFINITY, Vec4::NEG_INFINITY]; 3], children: [ChildRef::UNUSED; 4] };
+impl Node8 {
+    /// A node whose eight slots are all empty.
+    pub const EMPTY: Self =
+        Self { bounds: [[[Vec4::INFINITY; 2], [Vec4::NEG_INFINITY; 2]]; 3], children: [ChildRef::UNUSED; WIDTH] };
 
-    /// The slab test of [`crate::aabb::Aabb::hit`] against all four children at once:
-    /// which children are met with 0 ≤ t ≤ `t_max` (a lane mask), and their entry distances.
+    /// The slab test of [`crate::aabb::Aabb::hit`] against all eight children at once:
+    /// which children are met with 0 ≤ t ≤ `t_max` (lane masks), and their entry
+    /// distances (children 0–3, then 4–7).
     ///
     /// NaN safety: `_mm_max_ps(a, b)` returns `b` when either is NaN, so with the
     /// running value as `b` a NaN slab (origin in a face's plane) is dropped.
     #[inline(always)]
     #[must_use]
-    pub fn hit(&self, ray: &WideRay, t_max: f32) -> (BVec4A, Vec4) {
-        let mut enter = Vec4::ZERO;
-        let mut exit = Vec4::splat(t_max);
+    pub fn hit(&self, ray: &WideRay, t_max: f32) -> ([BVec4A; 2], [Vec4; 2]) {
+        let mut enter = [Vec4::ZERO; 2];
+        let mut exit = [Vec4::splat(t_max); 2];
         for axis in 0..3 {
-            let near = self.bounds[axis][usize::from(ray.negative[axis])];
-            let far = self.bounds[axis][usize::from(ray.positive[axis])];
-            enter = ((near - ray.origin[axis]) * ray.inv_dir[axis]).max(enter);
-            exit = ((far - ray.origin[axis]) * ray.inv_dir_far[axis]).min(exit);
+            let near = &self.bounds[axis][usize::from(ray.negative[axis])];
+            let far = &self.bounds[axis][usize::from(ray.positive[axis])];
+            for half in 0..2 {
+                enter[half] = ((near[half] - ray.origin[axis]) * ray.inv_dir[axis]).max(enter[half]);
+                exit[half] = ((far[half] - ray.origin[axis]) * ray.inv_dir_far[axis]).min(exit[half]);
+            }
         }
-        (enter.cmple(exit), enter)
+        ([enter[0].cmple(exit[0]), enter[1].cmple(exit[1])], enter)
     }
 
     /// The box of child `slot`.
     #[must_use]
     pub fn child_bounds(&self, slot: usize) -> Aabb {
-        let lane = |v: Vec4| v.to_array()[slot];
-        Aabb {
-            lo: Vec3::new(lane(self.bounds[0][0]), lane(self.bounds[1][0]), lane(self.bounds[2][0])),
-            hi: Vec3::new(lane(self.bounds[0][1]), lane(self.bounds[1][1]), lane(self.bounds[2][1])),
-        }
+        let lane = |v: &[Vec4; 2]| v[slot / 4].to_array()[slot % 4];
+        let side = |s: usize| Vec3::new(lane(&self.bounds[0][s]), lane(&self.bounds[1][s]), lane(&self.bounds[2][s]));
+        Aabb { lo: side(0), hi: side(1) }
     }
 
-    fn set_child(&mut self, slot: usize, b: &Aabb, child: ChildRef) {
+    /// Puts child `slot`, with box `b`.
+    pub fn set_child(&mut self, slot: usize, b: &Aabb, child: ChildRef) {
         for axis in 0..3 {
-            let mut lo = self.bounds[axis][0].to_array();
-            let mut hi = self.bounds[axis][1].to_array();
-            lo[slot] = b.lo[axis];
-            hi[slot] = b.hi[axis];
-            self.bounds[axis] = [Vec4::from_array(lo), Vec4::from_array(hi)];
+            for (side, value) in [b.lo[axis], b.hi[axis]].into_iter().enumerate() {
+                let mut lanes = self.bounds[axis][side][slot / 4].to_array();
+                lanes[slot % 4] = value;
+                self.bounds[axis][side][slot / 4] = Vec4::from_array(lanes);
+            }
         }
         self.children[slot] = child;
     }
@@ -132,8 +145,8 @@ impl Node4 {
 /// The wide form of a binary tree: its nodes (depth-first, root first) and the
 /// reference to the root (a leaf when the whole tree is one leaf).
 #[must_use]
-pub fn collapse(tree: &BinaryTree) -> (Vec<Node4>, ChildRef) {
-    let mut nodes = Vec::with_capacity(tree.nodes.len() / 3 + 1);
+pub fn collapse(tree: &BinaryTree) -> (Vec<Node8>, ChildRef) {
+    let mut nodes = Vec::with_capacity(tree.nodes.len() / 7 + 1);
     let root = match tree.nodes.first().map(|n| n.kind) {
         None => ChildRef::default(),
         Some(NodeKind::Leaf { first, count }) => ChildRef { index: first, count },
@@ -143,12 +156,12 @@ pub fn collapse(tree: &BinaryTree) -> (Vec<Node4>, ChildRef) {
 }
 
 /// Converts binary interior node `i` and everything below it; returns its index.
-fn convert(tree: &BinaryTree, i: usize, nodes: &mut Vec<Node4>) -> u32 {
-    let mut members: Vec<usize> = Vec::with_capacity(4);
+fn convert(tree: &BinaryTree, i: usize, nodes: &mut Vec<Node8>) -> u32 {
+    let mut members: Vec<usize> = Vec::with_capacity(WIDTH);
     if let Some((a, b)) = tree.children(i) {
         members.extend([a, b]);
     }
-    while members.len() < 4 {
+    while members.len() < WIDTH {
         // Open the interior member with the largest surface area.
         let widest = (0..members.len()).filter(|&slot| tree.children(members[slot]).is_some()).max_by(|&a, &b| {
             let area = |slot: usize| tree.nodes[members[slot]].bounds.surface_area();
@@ -160,7 +173,7 @@ fn convert(tree: &BinaryTree, i: usize, nodes: &mut Vec<Node4>) -> u32 {
         members.insert(slot + 1, b);
     }
     let index = nodes.len();
-    nodes.push(Node4::EMPTY);
+    nodes.push(Node8::EMPTY);
     for (slot, &m) in members.iter().enumerate() {
         let child = match tree.nodes[m].kind {
             NodeKind::Leaf { first, count } => ChildRef { index: first, count },
@@ -201,7 +214,7 @@ mod tests {
                 continue;
             }
             let n = &nodes[c.index as usize];
-            for slot in 0..4 {
+            for slot in 0..WIDTH {
                 let b = n.child_bounds(slot);
                 if !b.is_empty() {
                     assert_eq!(outer.union(b), outer);
@@ -214,14 +227,16 @@ mod tests {
 
     #[test]
     fn wide_test_agrees_with_the_scalar_test_and_skips_empty_slots() {
-        let mut node = Node4::EMPTY;
+        let mut node = Node8::EMPTY;
         let boxes = [
             Aabb::new(Vec3::ZERO, Vec3::ONE),
             Aabb::new(Vec3::new(2.0, 0.0, 0.0), Vec3::new(3.0, 1.0, 0.0)),
             Aabb::new(Vec3::new(0.0, 0.0, 5.0), Vec3::new(1.0, 1.0, 6.0)),
         ];
+        // In both halves of the node, the others empty.
+        let slots = [0, 5, 7];
         for (i, b) in boxes.iter().enumerate() {
-            node.set_child(i, b, ChildRef { index: i as u32, count: 1 });
+            node.set_child(slots[i], b, ChildRef { index: i as u32, count: 1 });
         }
         let dirs = [Vec3::Z, Vec3::new(-0.0, 0.0, 1.0), Vec3::new(1.0, 0.0, 0.5), Vec3::new(0.3, -0.2, 1.0), -Vec3::X];
         for o in
@@ -230,13 +245,13 @@ mod tests {
             for d in dirs {
                 let s = SlabRay::new(&Ray::new(o, d));
                 let (met, t) = node.hit(&WideRay::new(&s), f32::INFINITY);
-                let mask = met.bitmask();
-                assert_eq!(mask & 0b1000, 0, "the empty slot is never hit");
+                let met = met[0].bitmask() | met[1].bitmask() << 4;
+                assert_eq!(met & !0b1010_0001, 0, "the empty slots are never hit");
                 for (i, b) in boxes.iter().enumerate() {
-                    let scalar = b.hit(&s, f32::INFINITY);
-                    assert_eq!(mask >> i & 1 == 1, scalar.is_some(), "{o:?} {d:?} box {i}");
+                    let (slot, scalar) = (slots[i], b.hit(&s, f32::INFINITY));
+                    assert_eq!(met >> slot & 1 == 1, scalar.is_some(), "{o:?} {d:?} box {i}");
                     if let Some(t_enter) = scalar {
-                        assert_eq!(t.to_array()[i], t_enter);
+                        assert_eq!(t[slot / 4].to_array()[slot % 4], t_enter);
                     }
                 }
             }

@@ -28,8 +28,8 @@
 //!   Reference: the slab test in f64 with division on the same f32 inputs; a *false
 //!   miss* is a ray whose f64 entry distance is not after its exit distance (within
 //!   10⁻⁹ relative, which only makes the reference stricter) that the f32 test
-//!   rejects. Threshold **0 false misses** for [`Aabb::hit`] and for the 4-wide
-//!   [`Node4::hit`] of the traversal; rays with ±∞ or NaN components must not panic.
+//!   rejects. Threshold **0 false misses** for [`Aabb::hit`] and for the 8-wide
+//!   [`Node8::hit`] of the traversal; rays with ±∞ or NaN components must not panic.
 //!   Negative control: the naive slab test (no `1 + 2γ` factor, near plane by
 //!   `d ≥ 0`, NaN-propagating min/max) misses several per cent.
 //! * **T7b, BVH ≡ brute force.** `tests/tests/a3_accel.rs` already checks that the
@@ -52,10 +52,11 @@ use std::sync::Arc;
 use a1_casting::brute_force::BruteForce;
 use a1_casting::triangle::{self, TriangleRay};
 use a3_accel::aabb::{Aabb, SlabRay};
-use a3_accel::wide::{ChildRef, Node4, WideRay};
+use a3_accel::wide::{ChildRef, Node8, WIDTH, WideRay};
 use a3_accel::{Bvh, BvhOptions};
 use common::camera::Camera;
-use common::math::{DVec3, Vec3, Vec4};
+use common::glam::BVec4A;
+use common::math::{DVec3, Vec3};
 use common::ray::{Hit, Ray};
 use common::render::Aggregate;
 use common::scene::{Mesh, Scene, Shape, generate};
@@ -261,17 +262,18 @@ fn reference_margin(b: &Aabb, ray: &Ray) -> Option<f64> {
 /// only makes the check stricter: the robust f32 test widens by ~6·10⁻⁷).
 const TIE: f64 = 1e-9;
 
-/// Four boxes as a wide node: `b` in lane 0, three others in lanes 1–3.
-fn node_of(boxes: [Aabb; 4]) -> Node4 {
-    let lane = |f: &dyn Fn(&Aabb) -> f32| Vec4::from_array(boxes.map(|b| f(&b)));
-    Node4 {
-        bounds: [
-            [lane(&|b| b.lo.x), lane(&|b| b.hi.x)],
-            [lane(&|b| b.lo.y), lane(&|b| b.hi.y)],
-            [lane(&|b| b.lo.z), lane(&|b| b.hi.z)],
-        ],
-        children: [ChildRef::default(); 4],
+/// Eight boxes as a wide node, box i in slot i.
+fn node_of(boxes: [Aabb; WIDTH]) -> Node8 {
+    let mut node = Node8::EMPTY;
+    for (slot, b) in boxes.iter().enumerate() {
+        node.set_child(slot, b, ChildRef::default());
     }
+    node
+}
+
+/// The lane mask of [`Node8::hit`] as bits, child i in bit i.
+fn met_bits(met: [BVec4A; 2]) -> u32 {
+    met[0].bitmask() | met[1].bitmask() << 4
 }
 
 #[derive(Debug, Default)]
@@ -376,10 +378,12 @@ fn slab_counts(cases: usize, seed: u64) -> SlabCounts {
         c.reference_hits += 1;
         let slab = SlabRay::new(&ray);
         c.robust_misses += usize::from(b.hit(&slab, f32::INFINITY).is_none());
-        let others = [0, 1, 2].map(|_| random_box(&mut rng, scale, offset, false));
-        let node = node_of([b, others[0], others[1], others[2]]);
-        let (met, _) = node.hit(&WideRay::new(&slab), f32::INFINITY);
-        c.wide_misses += usize::from(met.bitmask() & 1 == 0);
+        // The box in every slot in turn (both halves of the node), random ones around it.
+        let slot = i % WIDTH;
+        let mut boxes = [0; WIDTH].map(|_| random_box(&mut rng, scale, offset, false));
+        boxes[slot] = b;
+        let (met, _) = node_of(boxes).hit(&WideRay::new(&slab), f32::INFINITY);
+        c.wide_misses += usize::from(met_bits(met) >> slot & 1 == 0);
         let naive_miss = !slab_hit_naive(&b, &ray, f32::INFINITY);
         c.naive_misses += usize::from(naive_miss);
         if (i / 10) % 4 < 2 {
@@ -394,7 +398,7 @@ fn slab_counts(cases: usize, seed: u64) -> SlabCounts {
 fn t7_slab_test_has_no_false_misses() {
     let c = slab_counts(200_000, 70);
     eprintln!(
-        "T7: {} rays, {} meet their box (f64); false misses: Aabb::hit {}, Node4::hit {}; negative control (naive \
+        "T7: {} rays, {} meet their box (f64); false misses: Aabb::hit {}, Node8::hit {}; negative control (naive \
          slab) {} ({:.2} %; {:.2} % of the {} rim-aimed rays, the rest are ±0.0 and 0·∞ rays)",
         c.rays,
         c.reference_hits,
@@ -407,7 +411,7 @@ fn t7_slab_test_has_no_false_misses() {
     );
     assert!(c.reference_hits > 100_000, "T7: too few rays meet their box to prove anything");
     assert_eq!(c.robust_misses, 0, "T7: Aabb::hit rejected rays that meet the box");
-    assert_eq!(c.wide_misses, 0, "T7: Node4::hit rejected rays that meet the box");
+    assert_eq!(c.wide_misses, 0, "T7: Node8::hit rejected rays that meet the box");
     assert!(c.naive_rim_misses > 0, "T7: the negative control should miss rim-aimed rays");
 }
 
@@ -416,14 +420,16 @@ fn t7_slab_test_has_no_false_misses() {
 #[test]
 fn t7_negative_zero_and_face_plane_rays() {
     let unit = Aabb::new(Vec3::ZERO, Vec3::ONE);
-    let node = node_of([unit, Aabb::EMPTY, Aabb::EMPTY, Aabb::EMPTY]);
+    let mut boxes = [Aabb::EMPTY; WIDTH];
+    boxes[0] = unit;
+    let node = node_of(boxes);
     let straight = Ray::new(Vec3::new(0.5, 0.5, -5.0), Vec3::new(-0.0, -0.0, 1.0));
     // In the plane z = 0 of a face, moving along x: (0 − 0)·∞ = NaN on the last axis.
     let in_face = Ray::new(Vec3::new(-5.0, 0.5, 0.0), Vec3::new(1.0, 0.0, 0.0));
     for ray in [straight, in_face] {
         let slab = SlabRay::new(&ray);
         assert_eq!(unit.hit(&slab, f32::INFINITY), Some(5.0), "{ray:?}");
-        assert_eq!(node.hit(&WideRay::new(&slab), f32::INFINITY).0.bitmask() & 0b1111, 0b0001, "{ray:?}");
+        assert_eq!(met_bits(node.hit(&WideRay::new(&slab), f32::INFINITY).0), 0b0001, "{ray:?}");
     }
     assert!(!slab_hit_naive(&unit, &straight, f32::INFINITY), "−0.0 with `d ≥ 0`: the naive test misses");
     assert!(!slab_hit_naive(&unit, &in_face, f32::INFINITY), "0·∞ = NaN: the naive test misses");
@@ -435,7 +441,7 @@ fn t7_negative_zero_and_face_plane_rays() {
 fn t7_infinite_and_nan_components_are_safe() {
     let values = [0.0, -0.0, 1.0, -1.0, 1e-30, f32::INFINITY, f32::NEG_INFINITY, f32::NAN];
     let b = Aabb::new(Vec3::splat(-1.0), Vec3::splat(1.0));
-    let node = node_of([b; 4]);
+    let node = node_of([b; WIDTH]);
     let mut checked = 0;
     for &x in &values {
         for &y in &values {
@@ -448,7 +454,7 @@ fn t7_infinite_and_nan_components_are_safe() {
                         let (met, _) = node.hit(&WideRay::new(&slab), t_max);
                         if b.contains(o) && !d.is_nan() {
                             checked += 1;
-                            assert!(scalar.is_some() && met.all(), "{o:?} {d:?} {t_max}: origin inside");
+                            assert!(scalar.is_some() && met_bits(met) == 0xff, "{o:?} {d:?} {t_max}: origin inside");
                         }
                         if let Some(t) = scalar {
                             assert!(!t.is_nan(), "{o:?} {d:?}: NaN entry distance");

@@ -119,7 +119,7 @@ const A3: About = About {
     id: "a3",
     krate: "a3-accel",
     title: "acceleration",
-    adds: "a binned-SAH BVH with 4-wide nodes and instancing: the same image as a2, pixel for pixel, for less work",
+    adds: "a binned-SAH BVH with 8-wide nodes and instancing: the same image as a2, pixel for pixel, for less work",
     settings: "BVH, leaf size 4; one ray per pixel centre",
     explains: Explains::Cost,
 };
