@@ -50,10 +50,10 @@ use crate::aabb::Aabb;
 /// Number of bins per axis.
 pub const BINS: usize = 16;
 
-/// Cost of visiting a node, relative to one primitive test. A wide node tests four
-/// boxes and a leaf tests four triangles in one SIMD prefilter, so primitives are
-/// cheap next to nodes; 2 was the fastest of 0.5, 1, 2 and 3 on the bunny
-/// (`examples/throughput.rs`), with half the nodes of 0.5.
+/// Cost of visiting a node, relative to one primitive test. A wide node tests its
+/// boxes and a leaf its triangles four at a time in SIMD lanes, so primitives are
+/// cheap next to nodes; 2 was the fastest of 0.5, 1, 2 and 3 on the bunny with
+/// 4-wide nodes (`examples/throughput.rs`), with half the nodes of 0.5.
 pub const TRAVERSAL_COST: f32 = 2.0;
 
 /// Depth below which splits follow the SAH; deeper ones split at the median.

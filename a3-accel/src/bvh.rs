@@ -21,8 +21,9 @@
 //! ([`Node8::hit`]); the ray goes on into the nearest child met and the others are
 //! pushed, to be skipped when popped if the ray has meanwhile found a hit nearer
 //! than where it would enter them. A leaf's triangles are tested four at a time by
-//! the SIMD prefilter of [`crate::triangle4`], and the survivors by a1's kernels
-//! through [`crate::closest`], which keeps the result exactly brute force's. An
+//! [`crate::triangle4`] (a1's watertight test in SIMD lanes, bit for bit, with a1's
+//! own kernel for the rare lanes it leaves undecided), and the hits go through
+//! [`crate::closest`], which keeps the result exactly brute force's. An
 //! any-hit query ([`Bvh::occluded`], for shadow rays) goes on into the farthest
 //! child instead, where what blocks a ray leaving a surface is likelier to be, and
 //! stops at the first primitive that blocks the ray. All per-ray data (inverse
@@ -40,8 +41,8 @@
 //!
 //! `nodes_visited` counts the box tests of traversal: one per wide node whose eight
 //! children are tested, and one for the root box when the whole tree is a leaf.
-//! `primitive_tests` counts primitives tested: every triangle of a block the SIMD
-//! prefilter tests, and every other primitive (not the rare tie re-tests of
+//! `primitive_tests` counts primitives tested: every triangle of a block tested
+//! (four lanes at once), and every other primitive (not the rare tie re-tests of
 //! [`crate::closest`]); instances are not primitives, their trees' nodes count.
 
 use std::cell::RefCell;
@@ -53,7 +54,7 @@ use a1_casting::brute_force::BruteForce;
 use a1_casting::cone::Cone;
 use a1_casting::sphere::Sphere;
 use a1_casting::surface::{PrimitiveHit, resolve_with_vertices};
-use a1_casting::triangle::{self, Shear, TriangleRay};
+use a1_casting::triangle::{self, Shear, TriangleHit, TriangleRay};
 use common::glam::BVec4A;
 use common::math::{DVec3, Vec3, Vec3A, Vec4};
 use common::ray::{Hit, Ray};
@@ -241,29 +242,38 @@ pub struct Instance {
 }
 
 /// A ray as one tree sees it: in that tree's space, with its precomputed forms. The
-/// triangle test's precomputation is made when the first triangle is reached (a
-/// ray that misses everything, or meets only spheres, never pays for it).
+/// triangle tests' precomputations are made when first needed: the block test's at
+/// the first leaf with triangles (a ray that misses everything, or meets only
+/// spheres, never pays for it), a1's only for a lane the block test leaves to a1.
 struct LocalRay {
     ray: Ray,
     wide: WideRay,
     slab: SlabRay,
-    triangle: Option<(TriangleRay, BlockRay)>,
+    block: Option<BlockRay>,
+    triangle: Option<TriangleRay>,
 }
 
 impl LocalRay {
     #[inline(always)]
     fn new(ray: Ray) -> Self {
         let slab = SlabRay::new(&ray);
-        Self { ray, wide: WideRay::new(&slab), slab, triangle: None }
+        Self { ray, wide: WideRay::new(&slab), slab, block: None, triangle: None }
     }
 
-    /// Makes a1's precomputed form of the ray for the watertight triangle test, and
-    /// the prefilter's, if not done yet.
+    /// The block test's form of the ray, made if not done yet.
     #[inline(always)]
-    fn prepare_triangles(&mut self) -> &(TriangleRay, BlockRay) {
+    fn block_ray(&mut self) -> &BlockRay {
+        let ray = &self.ray;
+        self.block.get_or_insert_with(|| BlockRay::new(ray))
+    }
+
+    /// a1's form of the ray for its watertight kernel, made if not done yet (with the
+    /// block test's shear, when it has one).
+    #[inline(always)]
+    fn triangle_ray(&mut self) -> &TriangleRay {
+        let (ray, block) = (&self.ray, &self.block);
         self.triangle.get_or_insert_with(|| {
-            let shear = Shear::of(self.ray.dir);
-            (TriangleRay::with_shear(&self.ray, shear), BlockRay::with_shear(&self.ray, &shear))
+            TriangleRay::with_shear(ray, block.as_ref().map_or_else(|| Shear::of(ray.dir), |b| b.shear))
         })
     }
 }
@@ -447,9 +457,10 @@ impl<'s> Bvh<'s> {
         blocked
     }
 
-    /// Tests the primitives of leaf `node`, block by block: the prefilter names the
-    /// lanes a1's kernels must test. Adds the triangles tested to `tests`; returns
-    /// true when an any-hit query found its hit.
+    /// Tests the primitives of leaf `node`, block by block: the block test decides
+    /// the block's triangles (a1's kernel the rare lanes it leaves undecided), then the
+    /// other primitives are tested one by one. Adds the triangles tested to `tests`;
+    /// returns true when an any-hit query found its hit.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn visit_leaf<const ANY: bool>(
@@ -474,28 +485,47 @@ impl<'s> Bvh<'s> {
             } else {
                 tree.lanes.get(first_block + b).copied().unwrap_or_default()
             };
-            let mut lanes = if used.triangles == 0 {
-                u32::from(used.others)
-            } else {
-                *tests += u64::from(LANES_SET[usize::from(used.triangles & 15)]);
-                block.candidates(&ray.prepare_triangles().1, used)
+            let first_slot = (first_block + b) * 4;
+            // A triangle's slot and id are not read unless it is hit: on
+            // incoherent rays each is a cache line of its own.
+            let id = |lane: usize| {
+                let id = tree.ids.get(first_slot + lane).copied().unwrap_or_default();
+                PrimId { object: object.unwrap_or(id.object), index: id.index }
             };
-            while lanes != 0 {
-                let lane = lanes.trailing_zeros() as usize;
-                lanes &= lanes - 1;
-                let i = (first_block + b) * 4 + lane;
-                // A triangle's slot and id are not read unless it is hit:
-                // on incoherent rays each is a cache line of its own.
-                let id = || {
-                    let id = tree.ids.get(i).copied().unwrap_or_default();
-                    PrimId { object: object.unwrap_or(id.object), index: id.index }
-                };
-                let hit = if used.triangles >> lane & 1 != 0 {
-                    self.test_triangle::<ANY>(block.triangle(lane), id, ray, search)
-                } else {
-                    self.test_other::<ANY>(tree, tree.slots[i], id(), ray, search, stack, top)
-                };
-                if hit && ANY {
+            if used.triangles != 0 {
+                *tests += u64::from(LANES_SET[usize::from(used.triangles & 15)]);
+                let hits = block.test(ray.block_ray(), used.triangles);
+                let mut lanes = hits.ahead | hits.undecided;
+                while lanes != 0 {
+                    let lane = lanes.trailing_zeros() as usize;
+                    lanes &= lanes - 1;
+                    let p = block.triangle(lane);
+                    let hit = if hits.ahead >> lane & 1 != 0 {
+                        // What a1's kernel answers, from the block's t and barycentrics.
+                        let intersect =
+                            |t_max| (hits.within(lane, t_max) && !triangle::has_zero_area(p)).then(|| hits.hit(lane));
+                        test_triangle::<ANY>(search, p, || id(lane), &ray.ray, intersect)
+                    } else {
+                        let tr = *ray.triangle_ray();
+                        test_triangle::<ANY>(
+                            search,
+                            p,
+                            || id(lane),
+                            &ray.ray,
+                            |t_max| triangle::intersect(p, &tr, t_max),
+                        )
+                    };
+                    if hit && ANY {
+                        return true;
+                    }
+                }
+            }
+            let mut others = u32::from(used.others);
+            while others != 0 {
+                let lane = others.trailing_zeros() as usize;
+                others &= others - 1;
+                let slot = tree.slots.get(first_slot + lane).copied().unwrap_or(Slot::Empty);
+                if self.test_other::<ANY>(tree, slot, id(lane), ray, search, stack, top) && ANY {
                     return true;
                 }
             }
@@ -532,34 +562,6 @@ impl<'s> Bvh<'s> {
         }
         search.stats.primitive_tests += tests;
         blocked
-    }
-
-    /// Tests one triangle with a1's watertight kernel; returns true when it blocks
-    /// the ray (any-hit). Counted by the leaf loop with its block, whose prefilter
-    /// prepared the ray.
-    #[inline(always)]
-    fn test_triangle<const ANY: bool>(
-        &self,
-        p: [Vec3; 3],
-        id: impl Fn() -> PrimId,
-        ray: &LocalRay,
-        search: &mut Search<'_>,
-    ) -> bool {
-        let Some((tr, _)) = &ray.triangle else { return false };
-        if ANY {
-            return triangle::intersect(p, tr, search.t_max()).is_some();
-        }
-        search.offer(
-            || id().order(),
-            || Retest::Triangle(p, *tr),
-            |t_max| {
-                triangle::intersect(p, tr, t_max).map(|h| {
-                    let id = id();
-                    PrimitiveHit { t: h.t, object: id.object, primitive: id.index, b: h.b }
-                })
-            },
-        );
-        false
     }
 
     /// Tests a primitive that is not a triangle; returns true when it blocks the ray
@@ -599,6 +601,28 @@ impl<'s> Bvh<'s> {
         }
         false
     }
+}
+
+/// One triangle (`intersect(t_max)`: a1's answer for it with that bound), then
+/// either asked whether it blocks the ray (any-hit, the result) or offered to the
+/// closest-hit search (false). Counted by the leaf loop with its block.
+#[inline(always)]
+fn test_triangle<const ANY: bool>(
+    search: &mut Search<'_>,
+    p: [Vec3; 3],
+    id: impl Fn() -> PrimId,
+    ray: &Ray,
+    intersect: impl Fn(f32) -> Option<TriangleHit>,
+) -> bool {
+    if ANY {
+        return intersect(search.t_max()).is_some();
+    }
+    let hit = |h: TriangleHit| {
+        let id = id();
+        PrimitiveHit { t: h.t, object: id.object, primitive: id.index, b: h.b }
+    };
+    search.offer(|| id().order(), || Retest::Triangle(p, *ray), |t_max| intersect(t_max).map(hit));
+    false
 }
 
 /// One sphere or cone (`intersect(t_max)`: its t and primitive index, if hit below

@@ -36,6 +36,7 @@
 use a1_casting::surface::PrimitiveHit;
 use a1_casting::triangle::{self, TriangleRay};
 use common::math::Vec3;
+use common::ray::Ray;
 use common::stats::RayStats;
 
 /// Relative width of the band of near-tied candidates (2⁻¹⁶).
@@ -53,8 +54,9 @@ pub fn band(t: f32) -> f32 {
 pub enum Retest {
     /// The kernel hits exactly when its t is below `t_max` (spheres, cones).
     ByDistance,
-    /// A triangle, its vertices and the precomputed ray it was tested with.
-    Triangle([Vec3; 3], TriangleRay),
+    /// A triangle, its vertices and the ray it was tested with (in its tree's
+    /// space), for a1's kernel.
+    Triangle([Vec3; 3], Ray),
 }
 
 /// A candidate hit.
@@ -82,7 +84,7 @@ impl Candidate {
     fn hits_below(&self, t_max: f32) -> bool {
         match &self.retest {
             Retest::ByDistance => self.hit.t < t_max,
-            Retest::Triangle(p, ray) => triangle::intersect(*p, ray, t_max).is_some(),
+            Retest::Triangle(p, ray) => triangle::intersect(*p, &TriangleRay::new(ray), t_max).is_some(),
         }
     }
 }
@@ -245,7 +247,7 @@ mod tests {
             let mut s = Search::new(f32::INFINITY, &mut stats);
             for i in offers {
                 let p = [left, right][i as usize];
-                s.offer(|| u64::from(i), || Retest::Triangle(p, tr), kernel(p, i));
+                s.offer(|| u64::from(i), || Retest::Triangle(p, ray), kernel(p, i));
             }
             assert_eq!(s.result().unwrap().0.primitive, brute, "offered {offers:?}");
         }

@@ -5,7 +5,7 @@
 //! * [`primitive`]: the flattened list of everything a ray can be tested against;
 //! * [`build`]: the binned surface-area-heuristic (SAH) build, in parallel;
 //! * [`wide`]: the 8-wide node layout traversal uses (four boxes per SIMD test, two tests a node);
-//! * [`triangle4`]: four triangles per SIMD prefilter in front of a1's exact test;
+//! * [`triangle4`]: a1's watertight triangle test on four triangles at once, bit for bit;
 //! * [`closest`]: keeping the closest hit so that it is *exactly* brute force's;
 //! * [`bvh`]: the two-level BVH — instancing of shared and transformed meshes,
 //!   ordered traversal, any-hit queries for shadow rays, ray statistics.
