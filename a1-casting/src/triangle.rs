@@ -73,7 +73,7 @@ impl TriangleRay {
 
 /// The permutation and shear that turn a direction into +z: the part of the
 /// watertight test that depends on the ray alone. Every kernel that must agree with
-/// this one bit for bit (a3's four-wide prefilter) takes it from here.
+/// this one bit for bit (a3's test of four triangles at once) takes it from here.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Shear {
     /// (kx, ky, kz): kz is the direction's largest component.
