@@ -54,7 +54,7 @@ use a1_casting::brute_force::BruteForce;
 use a1_casting::cone::Cone;
 use a1_casting::sphere::Sphere;
 use a1_casting::surface::{PrimitiveHit, resolve_with_vertices};
-use a1_casting::triangle::{self, Shear, TriangleHit, TriangleRay};
+use a1_casting::triangle::{self, TriangleHit, TriangleRay};
 use common::glam::BVec4A;
 use common::math::{DVec3, Vec3, Vec3A, Vec4};
 use common::ray::{Hit, Ray};
@@ -267,14 +267,14 @@ impl LocalRay {
         self.block.get_or_insert_with(|| BlockRay::new(ray))
     }
 
-    /// a1's form of the ray for its watertight kernel, made if not done yet (with the
-    /// block test's shear, when it has one).
-    #[inline(always)]
+    /// a1's form of the ray for its watertight kernel, made if not done yet (rare:
+    /// only for lanes the block test leaves undecided). Out of line: inlined, the
+    /// shear's set-up made the traversal loop spill more (shadow rays +2.6 %
+    /// instructions).
+    #[inline(never)]
     fn triangle_ray(&mut self) -> &TriangleRay {
-        let (ray, block) = (&self.ray, &self.block);
-        self.triangle.get_or_insert_with(|| {
-            TriangleRay::with_shear(ray, block.as_ref().map_or_else(|| Shear::of(ray.dir), |b| b.shear))
-        })
+        let ray = &self.ray;
+        self.triangle.get_or_insert_with(|| TriangleRay::new(ray))
     }
 }
 
@@ -501,10 +501,8 @@ impl<'s> Bvh<'s> {
                     lanes &= lanes - 1;
                     let p = block.triangle(lane);
                     let hit = if hits.ahead >> lane & 1 != 0 {
-                        // What a1's kernel answers, from the block's t and barycentrics.
-                        let intersect =
-                            |t_max| (hits.within(lane, t_max) && !triangle::has_zero_area(p)).then(|| hits.hit(lane));
-                        test_triangle::<ANY>(search, p, || id(lane), &ray.ray, intersect)
+                        let answer = |t_max| hits.answer(lane, p, t_max);
+                        test_triangle::<ANY>(search, p, || id(lane), &ray.ray, answer)
                     } else {
                         let tr = *ray.triangle_ray();
                         test_triangle::<ANY>(

@@ -23,10 +23,10 @@
 //! run it: a lane with an edge function exactly 0 (a1 recomputes them in `f64`) and a
 //! lane whose t is within δt of 0 (a1 certifies it in `f64`). Both are rare: rays
 //! through an edge, and rays leaving the triangle. The one step left to the caller is
-//! the comparison with `t_max` ([`BlockHits::within`]), because a closest-hit search
+//! the comparison with `t_max` ([`BlockHits::answer`]), because a closest-hit search
 //! tightens its bound from one lane to the next.
 
-use a1_casting::triangle::{Shear, TriangleHit};
+use a1_casting::triangle::{Shear, TriangleHit, has_zero_area};
 use common::glam::BVec4A;
 use common::math::{Vec3, Vec4, gamma};
 use common::ray::Ray;
@@ -78,7 +78,7 @@ impl TriangleBlock {
     #[inline(always)]
     #[must_use]
     pub fn test(&self, ray: &BlockRay, triangles: u8) -> BlockHits {
-        let [kx, ky, kz] = ray.shear.axes;
+        let [kx, ky, kz] = ray.axes;
         // Vertices relative to the origin, permuted and sheared, as a1 does it.
         let sheared = |v: &[Vec4; 3]| {
             let z = v[kz] - ray.origin[kz];
@@ -137,9 +137,8 @@ impl TriangleBlock {
 /// triangles not in `ahead` or `undecided` misses.
 #[derive(Clone, Copy, Debug)]
 pub struct BlockHits {
-    /// Lanes that hit at t > δt, if their t is also below the search's bound
-    /// ([`BlockHits::within`]) and the triangle has area (a1's last check, done by the
-    /// caller on the rare hit).
+    /// Lanes that hit at t > δt, if their t is also below the search's bound and the
+    /// triangle has area ([`BlockHits::answer`], asked lane by lane).
     pub ahead: u32,
     /// Lanes for a1's kernel to decide: an edge function exactly 0, or t within δt of 0.
     pub undecided: u32,
@@ -154,19 +153,26 @@ impl BlockHits {
     const NONE: Self =
         Self { ahead: 0, undecided: 0, det: [0.0; 4], t_scaled: [0.0; 4], t: [0.0; 4], b: [Vec4::ZERO; 3] };
 
+    /// a1's answer for lane `lane`, one of `ahead`, holding triangle `p`, with the bound
+    /// `t_max`: the lane's t and barycentrics if t is within the bound and the triangle
+    /// has area (a1's last two checks).
+    #[inline(always)]
+    #[must_use]
+    pub fn answer(&self, lane: usize, p: [Vec3; 3], t_max: f32) -> Option<TriangleHit> {
+        (self.within(lane, t_max) && !has_zero_area(p)).then(|| self.hit(lane))
+    }
+
     /// a1's comparison with `t_max` without dividing: `t_scaled ≤ t_max·det`, or `≥`
     /// where det < 0.
     #[inline(always)]
-    #[must_use]
-    pub fn within(&self, lane: usize, t_max: f32) -> bool {
+    fn within(&self, lane: usize, t_max: f32) -> bool {
         let (det, t_scaled) = (self.det[lane & 3], self.t_scaled[lane & 3]);
         if det > 0.0 { t_scaled <= t_max * det } else { t_scaled >= t_max * det }
     }
 
     /// The hit of lane `lane` (one of `ahead`): t, and the barycentrics (U, V, W)/det.
     #[inline(always)]
-    #[must_use]
-    pub fn hit(&self, lane: usize) -> TriangleHit {
+    fn hit(&self, lane: usize) -> TriangleHit {
         let lane = lane & 3;
         TriangleHit { t: self.t[lane], b: Vec3::new(self.b[0][lane], self.b[1][lane], self.b[2][lane]) }
     }
@@ -176,8 +182,7 @@ impl BlockHits {
 /// origin and the direction's |d_z|, each splatted over four lanes.
 #[derive(Clone, Copy, Debug)]
 pub struct BlockRay {
-    /// a1's shear, kept for a1's own kernel on the lanes the block leaves undecided.
-    pub shear: Shear,
+    axes: [usize; 3],
     sx: Vec4,
     sy: Vec4,
     sz: Vec4,
@@ -193,7 +198,7 @@ impl BlockRay {
         let shear = Shear::of(ray.dir);
         let o = ray.origin;
         Self {
-            shear,
+            axes: shear.axes,
             sx: Vec4::splat(shear.sx),
             sy: Vec4::splat(shear.sy),
             sz: Vec4::splat(shear.sz),
@@ -207,7 +212,7 @@ impl BlockRay {
 mod tests {
     use super::*;
     use crate::test_rng::Rng;
-    use a1_casting::triangle::{TriangleRay, has_zero_area, intersect};
+    use a1_casting::triangle::{TriangleRay, intersect};
 
     /// The block test gives a1's answer for every lane it decides, bit for bit (t and
     /// barycentrics), for several bounds; and it leaves few lanes to a1. On random
@@ -268,7 +273,7 @@ mod tests {
                 }
                 for t_max in [f32::INFINITY, 1.0, a1_full.map_or(2.0, |h| h.t), a1_full.map_or(0.5, |h| h.t * 0.999)] {
                     let a1 = intersect(*t, &tr, t_max);
-                    let ours = (is_ahead && hits.within(lane, t_max) && !has_zero_area(*t)).then(|| hits.hit(lane));
+                    let ours = if is_ahead { hits.answer(lane, *t, t_max) } else { None };
                     let bits = |h: Option<TriangleHit>| h.map(|h| (h.t.to_bits(), h.b.to_array().map(f32::to_bits)));
                     assert_eq!(bits(ours), bits(a1), "case {case}, lane {lane}, t_max {t_max}: {t:?} with {ray:?}");
                 }
