@@ -96,11 +96,18 @@ impl<'s> BruteForce<'s> {
         closest
         // assignment: end
     }
+
+    /// The closest hit with t < `t_max`, before it is resolved into a surface point:
+    /// t, the object, the primitive and the barycentrics.
+    #[must_use]
+    pub fn nearest(&self, ray: &Ray, t_max: f32, stats: &mut RayStats) -> Option<PrimitiveHit> {
+        self.find(ray, t_max, false, stats)
+    }
 }
 
 impl Aggregate for BruteForce<'_> {
     fn intersect(&self, ray: &Ray, t_max: f32, stats: &mut RayStats) -> Option<Hit> {
-        let c = self.find(ray, t_max, false, stats)?;
+        let c = self.nearest(ray, t_max, stats)?;
         Some(resolve(&self.objects[c.object as usize], c, ray))
     }
 

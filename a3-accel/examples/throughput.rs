@@ -6,9 +6,11 @@
 //! cargo run --release -p a3-accel --example throughput [-- path/to/mesh.obj]
 //! ```
 //!
-//! Rays are generated up front so that only `intersect`/`occluded` is timed (the
-//! full `Aggregate` calls: traversal, primitive tests and, for closest hits, a1's
-//! `resolve` of the winner). Each kind runs for at least a second of the thread's
+//! Rays are generated up front so that only the queries are timed: `Bvh::nearest`
+//! for closest hits (traversal and primitive tests, up to the hit's t, triangle and
+//! barycentrics: what the peers below return), `occluded` for shadow rays, and, as
+//! `ours+resolve`, the whole `Aggregate::intersect`, which adds a1's `resolve` of the
+//! winner (point, normals, error bound). Each kind runs for at least a second of the thread's
 //! CPU time (`/proc/thread-self/schedstat`, so that other processes on a shared
 //! machine count less; wall time where that file is missing).
 //!
@@ -34,8 +36,8 @@
 //! triangles reordered to leaf order as its own examples do) traces the same rays in
 //! the same process, interleaved with ours: `ROUNDS` rounds (default 3) of ours then
 //! obvhs, each at least `MEASURE_SECONDS` (default 0.5) of thread CPU time, and the median of
-//! each is printed with the ratio. Its closest-hit call returns t and the triangle;
-//! ours also resolves the hit (point, normals, error bound). `PEERS=none` skips it.
+//! each is printed with the ratio. Its closest-hit call returns t and the triangle,
+//! as `Bvh::nearest` does (with the barycentrics). `PEERS=none` skips it.
 //! Embree 4 runs from Python (`tests/benches/peers.sh`), on the rays this example
 //! writes with `WRITE_RAYS=dir` (the mesh and one file per kind, little-endian
 //! f32: origin, direction, t_max per ray).
@@ -388,17 +390,27 @@ fn main() -> Result<(), String> {
             if !wanted(kind) {
                 continue;
             }
+            // The peers' work: the closest hit's t and triangle, or whether the ray is blocked.
             let ours = |r: &Ray, s: &mut RayStats| match query {
-                Query::Closest => bvh.intersect(r, f32::INFINITY, s).is_some(),
+                Query::Closest => bvh.nearest(r, f32::INFINITY, s).is_some(),
                 Query::Any(t_max) => bvh.occluded(r, t_max, s),
             };
+            // The whole `Aggregate` call of a closest hit, with a1's resolve of the hit.
+            let resolved = |r: &Ray, s: &mut RayStats| bvh.intersect(r, f32::INFINITY, s).is_some();
+            // One pass (callgrind) counts the whole call, as it always has; otherwise
+            // both are measured.
+            let (whole, closest) =
+                (matches!(query, Query::Closest) && one_pass(), matches!(query, Query::Closest) && !one_pass());
             let theirs = |r: &Ray, _: &mut RayStats| peer.as_ref().is_some_and(|p| p.trace(r, query));
-            let (mut a, mut b, mut first) = (Vec::new(), Vec::new(), None);
+            let (mut a, mut b, mut c, mut first) = (Vec::new(), Vec::new(), Vec::new(), None);
             for _ in 0..if one_pass() { 1 } else { rounds } {
                 if std::env::var_os("ONLY_PEER").is_none() {
-                    let m = measure(rays, seconds, ours);
+                    let m = if whole { measure(rays, seconds, resolved) } else { measure(rays, seconds, ours) };
                     first.get_or_insert(m);
                     a.push(m.mrays);
+                    if closest {
+                        c.push(measure(rays, seconds, resolved).mrays);
+                    }
                 }
                 if peer.is_some() && std::env::var_os("ONLY_OURS").is_none() {
                     b.push(measure(rays, seconds, theirs).mrays);
@@ -415,19 +427,30 @@ fn main() -> Result<(), String> {
                 rays.len(),
             );
             println!("RESULT {kind} ours 1 {ours_1:.3}");
+            if !c.is_empty() {
+                let resolved_1 = median(c);
+                println!("  {:<10} {resolved_1:6.2} Mrays/s with a1's resolve of the hit", "");
+                println!("RESULT {kind} ours+resolve 1 {resolved_1:.3}");
+            }
             if peer_ran {
                 println!("  {:<10} {theirs_1:6.2} Mrays/s obvhs (ours / obvhs {:.2})", "", ours_1 / theirs_1);
                 println!("RESULT {kind} obvhs 1 {theirs_1:.3}");
             }
             if threads {
-                let (mut a, mut b) = (Vec::new(), Vec::new());
+                let (mut a, mut b, mut c) = (Vec::new(), Vec::new(), Vec::new());
                 for _ in 0..rounds {
                     a.push(measure_parallel(rays, seconds, ours));
+                    if closest {
+                        c.push(measure_parallel(rays, seconds, resolved));
+                    }
                     if peer.is_some() {
                         b.push(measure_parallel(rays, seconds, theirs));
                     }
                 }
                 let (ours_n, theirs_n) = (median(a), median(b));
+                if !c.is_empty() {
+                    println!("RESULT {kind} ours+resolve {n_threads} {:.3}", median(c));
+                }
                 print!("  {:<10} {ours_n:6.2} Mrays/s on {n_threads} threads ({:.2}×)", "", ours_n / ours_1);
                 if peer.is_some() {
                     print!("; obvhs {theirs_n:6.2} (ours / obvhs {:.2})", ours_n / theirs_n);

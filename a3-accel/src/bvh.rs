@@ -17,7 +17,9 @@
 //! # Traversal
 //!
 //! Depth-first with a fixed-size stack of (node, entry distance), one per thread and
-//! reused from ray to ray. At a wide node the eight child boxes are tested at once
+//! reused from ray to ray. The root's eight children are tested before the loop is
+//! set up, so a ray that meets none of them (a camera ray past the model) costs one
+//! node test and little else. At a wide node the eight child boxes are tested at once
 //! ([`Node8::hit`]); the ray goes on into the nearest child met and the others are
 //! pushed, to be skipped when popped if the ray has meanwhile found a hit nearer
 //! than where it would enter them. A leaf's triangles are tested four at a time by
@@ -394,13 +396,34 @@ impl<'s> Bvh<'s> {
         }
         let mut local = LocalRay::new(*ray);
         STACK.with(|cell| match cell.try_borrow_mut() {
-            Ok(mut stack) => self.traverse::<ANY>(&self.top, &mut local, None, search, &mut stack, 0),
+            Ok(mut stack) => self.traverse_top::<ANY>(&mut local, search, &mut stack),
             // Only if a search ran inside a search on this thread; never in practice.
             Err(_) => {
                 let mut stack = Box::new([(ChildRef::UNUSED, 0.0); STACK_SIZE]);
-                self.traverse::<ANY>(&self.top, &mut local, None, search, &mut stack, 0)
+                self.traverse_top::<ANY>(&mut local, search, &mut stack)
             }
         })
+    }
+
+    /// [`Bvh::traverse`] of the top-level tree, with the root's children tested
+    /// before the traversal loop is entered: a ray that meets none of them (a camera
+    /// ray past the model, a reflection leaving the scene) ends at this one node,
+    /// without the loop's set-up.
+    #[inline(always)]
+    fn traverse_top<const ANY: bool>(&self, ray: &mut LocalRay, search: &mut Search<'_>, stack: &mut Stack) -> bool {
+        let tree = &self.top;
+        let Some(root) = tree.nodes.get(tree.root.index as usize).filter(|_| !tree.root.is_leaf()) else {
+            return self.traverse::<ANY>(tree, ray, None, search, stack, 0);
+        };
+        let (met, t) = root.hit(&ray.wide, search.cull_distance());
+        let Some((top, next)) = next_children::<ANY>(stack, 0, met, t, &root.children) else {
+            search.stats.nodes_visited += 1;
+            return false;
+        };
+        // The child to enter first goes on top of the others, to be popped first.
+        stack[top & STACK_MASK] = (next, 0.0);
+        search.stats.nodes_visited += 1;
+        self.visit::<ANY>(tree, ray, None, search, stack, 0, top + 1)
     }
 
     /// Traverses `tree` with `ray` (in the tree's space); `object` names the object of
@@ -425,10 +448,25 @@ impl<'s> Bvh<'s> {
         } else {
             stack[base & STACK_MASK] = (tree.root, 0.0);
         }
+        self.visit::<ANY>(tree, ray, object, search, stack, base, base + 1)
+    }
+
+    /// The traversal loop of [`Bvh::traverse`]: visits what the stack holds between
+    /// `base` and `top`, and what the ray meets below it.
+    #[allow(clippy::too_many_arguments)]
+    fn visit<const ANY: bool>(
+        &self,
+        tree: &Tree,
+        ray: &mut LocalRay,
+        object: Option<u32>,
+        search: &mut Search<'_>,
+        stack: &mut Stack,
+        base: usize,
+        mut top: usize,
+    ) -> bool {
         // Counted in registers and added to the statistics once, on the way out (a
         // counter in memory behind `search` would be loaded and stored at every node).
         let (mut nodes, mut tests) = (0u64, 0u64);
-        let mut top = base + 1;
         let blocked = 'visit: {
             while top > base {
                 top -= 1;
@@ -795,14 +833,36 @@ fn is_finite(ray: &Ray, t_max: f32) -> bool {
     (o.is_finite_mask() & d.is_finite_mask()).all() && d.cmpne(Vec3A::ZERO).any() && !t_max.is_nan()
 }
 
-impl Aggregate for Bvh<'_> {
-    fn intersect(&self, ray: &Ray, t_max: f32, stats: &mut RayStats) -> Option<Hit> {
+impl Bvh<'_> {
+    /// The closest hit with t < `t_max`, exactly brute force's, before a1 resolves it
+    /// into a surface point: t, the object, the primitive and the barycentrics (what
+    /// Embree's `rtcIntersect1` and obvhs return; the throughput benchmark compares
+    /// them on this). [`Aggregate::intersect`] is this and a1's resolve.
+    #[must_use]
+    pub fn nearest(&self, ray: &Ray, t_max: f32, stats: &mut RayStats) -> Option<PrimitiveHit> {
+        self.nearest_with_vertices(ray, t_max, stats).map(|(hit, _)| hit)
+    }
+
+    /// [`Bvh::nearest`], with the vertices of a hit triangle as its leaf tested them.
+    #[inline]
+    fn nearest_with_vertices(
+        &self,
+        ray: &Ray,
+        t_max: f32,
+        stats: &mut RayStats,
+    ) -> Option<(PrimitiveHit, Option<[Vec3; 3]>)> {
         if !is_finite(ray, t_max) {
-            return self.brute_force.intersect(ray, t_max, stats);
+            return self.brute_force.nearest(ray, t_max, stats).map(|hit| (hit, None));
         }
         let mut search = Search::new(t_max, stats);
         self.search::<false>(ray, &mut search);
-        let (best, vertices) = search.result()?;
+        search.result()
+    }
+}
+
+impl Aggregate for Bvh<'_> {
+    fn intersect(&self, ray: &Ray, t_max: f32, stats: &mut RayStats) -> Option<Hit> {
+        let (best, vertices) = self.nearest_with_vertices(ray, t_max, stats)?;
         Some(resolve_with_vertices(&self.objects[best.object as usize], best, ray, vertices))
     }
 

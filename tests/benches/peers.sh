@@ -9,7 +9,10 @@
 # installs embreex (which bundles Embree 4) and numpy from PyPI into it; where that
 # fails it says so and the table has ours and obvhs only. Each round runs the Rust
 # benchmark (ours and obvhs, interleaved inside it) and then Embree on the rays the
-# benchmark wrote; the table gives the median of the rounds and the ratios.
+# benchmark wrote; the table gives the median of the rounds and the ratios. The
+# ratios compare equal work: for closest hits ours is `Bvh::nearest` (t, triangle and
+# barycentrics, as Embree's rtcIntersect1 and obvhs return them); the column
+# "ours + resolve" is the whole `Aggregate::intersect`, with a1's resolve of the hit.
 # One thread is CPU time of the tracing thread; 2 threads is wall time (both cores
 # must be idle for it to mean anything).
 set -euo pipefail
@@ -52,16 +55,18 @@ for line in open(sys.argv[1]):
     d[(sub, kind, tracer, threads)].append(float(mrays))
 med = {k: statistics.median(v) for k, v in d.items()}
 name = {"0": "bunny (69k)", "2": "bunny ×16 (1.1M)"}
-print("\n| mesh | rays | threads | ours | Embree 4 robust | obvhs | ours / Embree | ours / obvhs |")
-print("|---|---|--:|--:|--:|--:|--:|--:|")
+print("\nours: the peers' work (a closest hit's t and triangle, or whether a shadow ray is blocked);")
+print("ours + resolve: a closest hit with a1's resolve of it, the whole `Aggregate::intersect`.")
+print("\n| mesh | rays | threads | ours | ours + resolve | Embree 4 robust | obvhs | ours / Embree | ours / obvhs |")
+print("|---|---|--:|--:|--:|--:|--:|--:|--:|")
 for sub in sorted({k[0] for k in med}):
     for kind in ["primary", "close-up", "random", "shadow", "shadow-rnd"]:
         for threads in sorted({k[3] for k in med if k[0] == sub}):
             get = lambda t: med.get((sub, kind, t, threads))
-            ours, emb, obv = get("ours"), get("embree"), get("obvhs")
+            ours, whole, emb, obv = get("ours"), get("ours+resolve"), get("embree"), get("obvhs")
             if ours is None:
                 continue
             f = lambda x: "–" if x is None else f"{x:.2f}"
             r = lambda x: "–" if x is None else f"{ours / x:.2f}"
-            print(f"| {name.get(sub, sub)} | {kind} | {threads} | {f(ours)} | {f(emb)} | {f(obv)} | {r(emb)} | {r(obv)} |")
+            print(f"| {name.get(sub, sub)} | {kind} | {threads} | {f(ours)} | {f(whole)} | {f(emb)} | {f(obv)} | {r(emb)} | {r(obv)} |")
 PY

@@ -101,7 +101,10 @@ fn assert_bvh_matches_brute_force(name: &str, scene: &Scene, count: usize, leaf_
         for (i, ((ray, t_max), (want, want_blocked))) in rays.iter().zip(&expected).enumerate() {
             let got = bvh.intersect(ray, *t_max, &mut stats);
             let blocked = bvh.occluded(ray, *t_max, &mut stats);
-            if key(&got) != key(want) || got != *want || blocked != *want_blocked {
+            // The hit before a1 resolves it, as the throughput benchmark measures it.
+            let nearest = bvh.nearest(ray, *t_max, &mut stats);
+            let want_nearest = brute.nearest(ray, *t_max, &mut stats);
+            if key(&got) != key(want) || got != *want || blocked != *want_blocked || nearest != want_nearest {
                 bad.push(format!(
                     "ray {i} {ray:?} t_max {t_max}: bvh {:?}/{blocked}, brute force {:?}/{want_blocked}",
                     key(&got),
@@ -241,6 +244,7 @@ fn degenerate_rays_do_not_panic() {
     for (ray, t_max) in rays {
         let (a, b) = (bvh.intersect(&ray, t_max, &mut stats), brute.intersect(&ray, t_max, &mut stats));
         assert_eq!(key(&a).is_some(), key(&b).is_some(), "{ray:?}");
+        assert_eq!(bvh.nearest(&ray, t_max, &mut stats).is_some(), key(&b).is_some(), "{ray:?}");
         assert_eq!(bvh.occluded(&ray, t_max, &mut stats), brute.occluded(&ray, t_max, &mut stats));
     }
 }
