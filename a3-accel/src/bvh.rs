@@ -56,7 +56,7 @@ use a1_casting::brute_force::BruteForce;
 use a1_casting::cone::Cone;
 use a1_casting::sphere::Sphere;
 use a1_casting::surface::{PrimitiveHit, resolve_with_vertices};
-use a1_casting::triangle::{self, TriangleHit, TriangleRay};
+use a1_casting::triangle::{self, TriangleHit, TriangleRay, has_zero_area};
 use common::glam::BVec4A;
 use common::math::{DVec3, Vec3, Vec3A, Vec4};
 use common::ray::{Hit, Ray};
@@ -135,6 +135,10 @@ impl Tree {
     /// Builds the tree over `items` (primitive, where it came from, its bounds).
     #[must_use]
     pub fn build(items: Vec<(Primitive, PrimId, Aabb)>, options: &BvhOptions) -> Self {
+        // a1 never hits a zero-area triangle, so the tree leaves them out: the block
+        // test then need not repeat a1's exact check of the area at every hit.
+        let items: Vec<_> =
+            items.into_iter().filter(|i| !matches!(i.0, Primitive::Triangle(p) if has_zero_area(p))).collect();
         let boxes: Vec<Aabb> = items.iter().map(|i| i.2).collect();
         let binary = build::build(&boxes, options.leaf_size);
         let (mut nodes, mut root) = collapse(&binary);
@@ -539,7 +543,7 @@ impl<'s> Bvh<'s> {
                     lanes &= lanes - 1;
                     let p = block.triangle(lane);
                     let hit = if hits.ahead >> lane & 1 != 0 {
-                        let answer = |t_max| hits.answer(lane, p, t_max);
+                        let answer = |t_max| hits.answer(lane, t_max);
                         test_triangle::<ANY>(search, p, || id(lane), &ray.ray, answer)
                     } else {
                         let tr = *ray.triangle_ray();

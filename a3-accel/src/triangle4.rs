@@ -26,7 +26,7 @@
 //! the comparison with `t_max` ([`BlockHits::answer`]), because a closest-hit search
 //! tightens its bound from one lane to the next.
 
-use a1_casting::triangle::{Shear, TriangleHit, has_zero_area};
+use a1_casting::triangle::{Shear, TriangleHit};
 use common::glam::BVec4A;
 use common::math::{Vec3, Vec4, gamma};
 use common::ray::Ray;
@@ -153,13 +153,14 @@ impl BlockHits {
     const NONE: Self =
         Self { ahead: 0, undecided: 0, det: [0.0; 4], t_scaled: [0.0; 4], t: [0.0; 4], b: [Vec4::ZERO; 3] };
 
-    /// a1's answer for lane `lane`, one of `ahead`, holding triangle `p`, with the bound
-    /// `t_max`: the lane's t and barycentrics if t is within the bound and the triangle
-    /// has area (a1's last two checks).
+    /// a1's answer for lane `lane`, one of `ahead`, with the bound `t_max`: the lane's
+    /// t and barycentrics if t is within the bound. a1's last check, that the
+    /// triangle has area, is not repeated here: a tree holds no zero-area triangle
+    /// (`Tree::build` leaves them out, once, where a1 would check at every hit).
     #[inline(always)]
     #[must_use]
-    pub fn answer(&self, lane: usize, p: [Vec3; 3], t_max: f32) -> Option<TriangleHit> {
-        (self.within(lane, t_max) && !has_zero_area(p)).then(|| self.hit(lane))
+    pub fn answer(&self, lane: usize, t_max: f32) -> Option<TriangleHit> {
+        self.within(lane, t_max).then(|| self.hit(lane))
     }
 
     /// a1's comparison with `t_max` without dividing: `t_scaled ≤ t_max·det`, or `≥`
@@ -273,7 +274,7 @@ mod tests {
                 }
                 for t_max in [f32::INFINITY, 1.0, a1_full.map_or(2.0, |h| h.t), a1_full.map_or(0.5, |h| h.t * 0.999)] {
                     let a1 = intersect(*t, &tr, t_max);
-                    let ours = if is_ahead { hits.answer(lane, *t, t_max) } else { None };
+                    let ours = if is_ahead { hits.answer(lane, t_max) } else { None };
                     let bits = |h: Option<TriangleHit>| h.map(|h| (h.t.to_bits(), h.b.to_array().map(f32::to_bits)));
                     assert_eq!(bits(ours), bits(a1), "case {case}, lane {lane}, t_max {t_max}: {t:?} with {ray:?}");
                 }

@@ -300,6 +300,49 @@ fn downsampled_renders_agree_too() {
     assert!(a.pixels() == b.pixels());
 }
 
+/// Zero-area triangles (collinear vertices, a repeated vertex), which a1 never hits,
+/// are left out of the tree (the block test relies on it and does not check the
+/// area), and rays aimed at their points meet nothing, as in brute force; a triangle
+/// with area among them is still hit.
+#[test]
+fn zero_area_triangles_are_left_out_and_never_hit() {
+    let triangle = |vertices: [Vec3; 3]| Object {
+        name: None,
+        shape: Shape::Triangle { vertices },
+        material: 0,
+        transform: None,
+        inside_out: false,
+    };
+    let collinear = [Vec3::new(-1.0, -1.0, 0.0), Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 1.0, 0.0)];
+    let repeated = [Vec3::new(-1.0, 1.0, 0.0), Vec3::new(-1.0, 1.0, 0.0), Vec3::new(1.0, -1.0, 0.0)];
+    let with_area = [Vec3::new(2.0, 0.0, 0.0), Vec3::new(3.0, 0.0, 0.0), Vec3::new(2.0, 1.0, 0.0)];
+    let mut scene = looking_down_z(16);
+    scene.objects = vec![triangle(collinear), triangle(repeated), triangle(with_area)];
+    let brute = BruteForce::new(&scene);
+    let mut stats = RayStats::default();
+    for leaf_size in LEAF_SIZES {
+        let bvh = Bvh::new(&scene, &BvhOptions { leaf_size });
+        assert_eq!(bvh.summary().top_primitives, 1, "leaf size {leaf_size}");
+        let mut hits = 0;
+        for i in 0..2000u64 {
+            let s = hash01(2 * i) * 2.0 - 1.0;
+            let target = match i % 3 {
+                0 => Vec3::new(s, s, 0.0),
+                1 => Vec3::new(-s, s, 0.0),
+                _ => Vec3::new(2.0 + 0.3 * hash01(2 * i + 1), 0.3 * hash01(2 * i + 1), 0.0),
+            };
+            let origin = hash_vec(i) * 4.0 - 2.0 + Vec3::Z * 3.0;
+            let ray = Ray::new(origin, target - origin);
+            let want = brute.nearest(&ray, f32::INFINITY, &mut stats);
+            assert_eq!(bvh.nearest(&ray, f32::INFINITY, &mut stats), want, "ray {i}");
+            assert_eq!(bvh.occluded(&ray, f32::INFINITY, &mut stats), want.is_some(), "ray {i}");
+            assert!(!want.is_some_and(|h| h.object != 2), "ray {i} hit a zero-area triangle");
+            hits += usize::from(want.is_some());
+        }
+        assert!(hits > 600, "{hits} hits on the triangle with area");
+    }
+}
+
 fn sphere_at(x: f32) -> Object {
     Object {
         name: None,
