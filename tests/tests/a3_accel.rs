@@ -336,7 +336,7 @@ fn zero_area_triangles_are_left_out_and_never_hit() {
             let want = brute.nearest(&ray, f32::INFINITY, &mut stats);
             assert_eq!(bvh.nearest(&ray, f32::INFINITY, &mut stats), want, "ray {i}");
             assert_eq!(bvh.occluded(&ray, f32::INFINITY, &mut stats), want.is_some(), "ray {i}");
-            assert!(!want.is_some_and(|h| h.object != 2), "ray {i} hit a zero-area triangle");
+            assert!(want.is_none_or(|h| h.object == 2), "ray {i} hit a zero-area triangle");
             hits += usize::from(want.is_some());
         }
         assert!(hits > 600, "{hits} hits on the triangle with area");
