@@ -65,12 +65,15 @@ impl TriangleBlock {
         }
     }
 
-    /// The triangle in `lane`, exactly as it was stored.
+    /// The triangle in `lane`, exactly as it was stored. (Read from arrays: indexing a
+    /// `Vec4` by a lane known only at run time is glam's `match`, a jump table, which
+    /// on incoherent rays mispredicted at three hits in four.)
     #[inline(always)]
     #[must_use]
     pub fn triangle(&self, lane: usize) -> [Vec3; 3] {
         let lane = lane & 3;
-        self.vertices.map(|v| Vec3::new(v[0][lane], v[1][lane], v[2][lane]))
+        let at = |v: usize, axis: usize| AsRef::<[f32; 4]>::as_ref(&self.vertices[v][axis])[lane];
+        [0, 1, 2].map(|v| Vec3::new(at(v, 0), at(v, 1), at(v, 2)))
     }
 
     /// a1's watertight test of the block's triangles (lanes `triangles`), four at a
