@@ -66,7 +66,7 @@ impl TriangleRay {
     pub fn with_shear(ray: &Ray, shear: Shear) -> Self {
         let Shear { axes: [kx, ky, kz], sx, sy, sz } = shear;
         let e = |k: usize| Vec3::AXES[k];
-        let dz_abs = ray.dir[kz].abs();
+        let dz_abs = ray.dir.to_array()[kz].abs();
         Self { origin: ray.origin, mx: e(kx) - sx * e(kz), my: e(ky) - sy * e(kz), mz: sz * e(kz), dz_abs }
     }
 }
@@ -94,12 +94,15 @@ impl Shear {
         let kz = max_abs_axis(dir);
         let mut kx = (kz + 1) % 3;
         let mut ky = (kx + 1) % 3;
+        // Components by index from an array: glam's `dir[k]` is a `match` on k, which
+        // compiles to branches that mispredict on rays of every direction.
+        let d = dir.to_array();
         // Swapping x and y for a negative z keeps the winding, hence the sign of det.
-        if dir[kz] < 0.0 {
+        if d[kz] < 0.0 {
             std::mem::swap(&mut kx, &mut ky);
         }
-        let dz = dir[kz];
-        Self { axes: [kx, ky, kz], sx: dir[kx] / dz, sy: dir[ky] / dz, sz: 1.0 / dz }
+        let dz = d[kz];
+        Self { axes: [kx, ky, kz], sx: d[kx] / dz, sy: d[ky] / dz, sz: 1.0 / dz }
     }
 }
 

@@ -206,7 +206,7 @@ impl BlockRay {
             sx: Vec4::splat(shear.sx),
             sy: Vec4::splat(shear.sy),
             sz: Vec4::splat(shear.sz),
-            dz_abs: Vec4::splat(ray.dir[shear.axes[2]].abs()),
+            dz_abs: Vec4::splat(ray.dir.to_array()[shear.axes[2]].abs()),
             origin: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
         }
     }
