@@ -49,7 +49,8 @@
 //!
 //! `LEAF=1,4` (leaf sizes, default 4), `RAYS=20000` (rays per kind, default 10⁶),
 //! `ONLY_OURS=1` / `ONLY_PEER=1` (measure one tracer), `ONE_PASS=1` (a single pass of each kind, for callgrind: see
-//! `tests/benches/traversal_callgrind.sh`), `ONLY=primary,close-up,random,shadow,shadow-rnd`
+//! `tests/benches/traversal_callgrind.sh`; closest hits through the whole call, or
+//! `Bvh::nearest` with `NEAREST=1`), `ONLY=primary,close-up,random,shadow,shadow-rnd`
 //! (any of them), `THREADS=0` to skip the
 //! all-thread runs.
 
@@ -100,6 +101,12 @@ fn thread_cpu_ns() -> Option<u64> {
 
 fn env_or<T: std::str::FromStr>(name: &str, default: T) -> T {
     std::env::var(name).ok().and_then(|v| v.parse().ok()).unwrap_or(default)
+}
+
+/// `NEAREST=1`: a single pass (`ONE_PASS=1`) of closest-hit rays measures
+/// `Bvh::nearest`, not the whole call.
+fn nearest_only() -> bool {
+    std::env::var_os("NEAREST").is_some()
 }
 
 fn one_pass() -> bool {
@@ -385,6 +392,9 @@ fn main() -> Result<(), String> {
             }
             println!("rays written to {}", dir.display());
         }
+        if one_pass() && nearest_only() {
+            println!("one pass of Bvh::nearest (NEAREST=1) for closest hits");
+        }
         let n_threads = rayon::current_num_threads();
         for (kind, rays, query, hit_word) in kinds {
             if !wanted(kind) {
@@ -397,10 +407,10 @@ fn main() -> Result<(), String> {
             };
             // The whole `Aggregate` call of a closest hit, with a1's resolve of the hit.
             let resolved = |r: &Ray, s: &mut RayStats| bvh.intersect(r, f32::INFINITY, s).is_some();
-            // One pass (callgrind) counts the whole call, as it always has; otherwise
-            // both are measured.
-            let (whole, closest) =
-                (matches!(query, Query::Closest) && one_pass(), matches!(query, Query::Closest) && !one_pass());
+            // One pass (callgrind) counts the whole call, as it always has, or with
+            // NEAREST=1 `nearest`; otherwise both are measured.
+            let is_closest = matches!(query, Query::Closest);
+            let (whole, closest) = (is_closest && one_pass() && !nearest_only(), is_closest && !one_pass());
             let theirs = |r: &Ray, _: &mut RayStats| peer.as_ref().is_some_and(|p| p.trace(r, query));
             let (mut a, mut b, mut c, mut first) = (Vec::new(), Vec::new(), Vec::new(), None);
             for _ in 0..if one_pass() { 1 } else { rounds } {

@@ -10,6 +10,9 @@ loop is counted against Embree (a few per cent of a ray's time). Two "threads" a
 two processes, each with its own copy of the scene, tracing half the rays at the
 same moment (a barrier starts them together): the binding's loop may hold Python's
 lock, and processes do not depend on whether it does.
+
+With 0 seconds and threads "1" each kind is traced once, for callgrind
+(tests/benches/traversal_callgrind.sh counts the instructions of Embree's calls).
 """
 
 import multiprocessing as mp

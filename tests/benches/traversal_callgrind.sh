@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Instructions per ray of the BVH traversal (ours, and obvhs on the same rays), by ray
+# Instructions per ray of the BVH traversal (ours, obvhs and Embree on the same rays), by ray
 # kind, under callgrind: exactly repeatable for a given binary, whatever else the
 # machine is doing, so that a change to traversal can be judged on a shared machine.
 # Run from the workspace root:
@@ -15,8 +15,13 @@
 # Cache simulation is slower (about a minute a kind for 50,000 rays on the 1.1M mesh).
 #
 # Each kind is one pass of a3-accel's throughput example (ONE_PASS=1, leaf size 4),
-# collected only inside its `measure` function (ray generation and the build excluded);
-# the count includes the whole `Aggregate` call (for closest hits, a1's resolve of the hit).
+# collected only inside its `measure` function (ray generation and the build excluded).
+# Columns: ours is the whole `Aggregate` call (for closest hits, a1's resolve of the
+# hit); nearest is `Bvh::nearest` (NEAREST=1: the closest hit before the resolve, the
+# work obvhs and Embree do; shadow rays have one query, in the ours column); obvhs's
+# traversal call; and Embree 4 robust's rtcIntersect1/rtcOccluded1 on the same rays
+# (written by the benchmark, traced by embree_trace.py in one pass), where the virtual
+# environment of peers.sh exists.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 target=${CARGO_TARGET_DIR:-target}
@@ -29,27 +34,61 @@ export RAYS=${RAYS:-20000} ONE_PASS=1 LEAF=4
 cache=()
 if [ "${CACHE:-0}" = 1 ]; then cache=(--cache-sim=yes --D1=49152,12,64 --LL=1310720,20,64); fi
 out=$(mktemp -d)
-printf '%-11s %8s %16s %16s\n' kind rays ours/ray obvhs/ray
+# Embree 4 on the same rays, where peers.sh's virtual environment has it: the rays
+# are written once by the benchmark, and only Embree's rtcIntersect1/rtcOccluded1
+# are collected (the Python loop around them is not).
+python=$target/bench-venv/embree/bin/python
+tracers=(ours nearest peer)
+if [ -x "$python" ] && "$python" -c 'import embreex' 2>/dev/null; then
+    PEERS=none ONLY=none WRITE_RAYS="$out/rays" "$BIN" > /dev/null 2>&1 || true
+    if [ -f "$out/rays/primary.f32" ]; then tracers+=(embree); fi
+fi
+if [[ " ${tracers[*]} " != *" embree "* ]]; then
+    echo "(no Embree column: run tests/benches/peers.sh once to make its virtual environment)" >&2
+fi
+header=(kind rays ours/ray nearest/ray obvhs/ray embree/ray)
+printf '%-11s %8s %12s %12s %12s %12s\n' "${header[@]}"
 for kind in $kinds; do
-    row=()
-    for tracer in ours peer; do
-        if [ $tracer = ours ]; then env=(PEERS=none); else env=(ONLY_PEER=1); fi
-        env "${env[@]}" ONLY=$kind valgrind --tool=callgrind "${cache[@]}" --toggle-collect='throughput::measure' \
-            --callgrind-out-file="$out/$kind.$tracer" "$BIN" > "$out/$kind.$tracer.stdout" 2> "$out/$kind.$tracer.stderr" || true
-        row+=("$(grep -E '^(summary|totals):' "$out/$kind.$tracer" | head -1 | awk '{print $2}')")
+    declare -A count=()
+    for tracer in "${tracers[@]}"; do
+        file="$out/$kind.$tracer"
+        cmd=("$BIN")
+        collect=(--toggle-collect='throughput::measure')
+        case $tracer in
+            ours) envs=(PEERS=none) ;;
+            # The closest hit before a1's resolve (what the peers return); shadow rays are the same query.
+            nearest) [[ $kind == shadow* ]] && continue
+                envs=(PEERS=none NEAREST=1) ;;
+            peer) envs=(ONLY_PEER=1) ;;
+            embree) envs=()
+                cmd=("$python" tests/benches/embree_trace.py "$out/rays" 0 1 "$kind")
+                collect=(--toggle-collect='rtcIntersect1' --toggle-collect='rtcOccluded1') ;;
+        esac
+        env "${envs[@]}" ONLY=$kind valgrind --tool=callgrind "${cache[@]}" "${collect[@]}" \
+            --callgrind-out-file="$file" "${cmd[@]}" > "$file.stdout" 2> "$file.stderr" || true
+        count[$tracer]=$(grep -E '^(summary|totals):' "$file" 2>/dev/null | head -1 | awk '{print $2}' || true)
+        # A build older than NEAREST=1 measures the whole call there: no number.
+        if [ $tracer = nearest ] && ! grep -q '^one pass of Bvh::nearest' "$file.stdout"; then unset "count[nearest]"; fi
     done
     # The ray count, from the report of the run of ours (the old report has no count: 0).
     rays=$(grep -E "^  $kind " "$out/$kind.ours.stdout" | sed -n 's/.*; \([0-9]*\) rays).*/\1/p')
-    awk -v k="$kind" -v n="${rays:-0}" -v a="${row[0]}" -v b="${row[1]}" \
-        'BEGIN { if (n > 0) printf "%-11s %8d %16.0f %16.0f\n", k, n, a / n, b / n; else printf "%-11s %8s %16d %16d (totals)\n", k, "?", a, b }'
+    row=$(printf '%-11s %8s' "$kind" "${rays:-?}")
+    for tracer in ours nearest peer embree; do
+        c=${count[$tracer]:-}
+        if [ -z "$c" ]; then row+=$(printf ' %12s' –)
+        elif [ "${rays:-0}" -gt 0 ]; then row+=$(awk -v c="$c" -v n="$rays" 'BEGIN { printf " %12.0f", c / n }')
+        else row+=$(printf ' %12s' "$c"); fi
+    done
+    echo "$row"
     if [ ${#cache[@]} -gt 0 ] && [ "${rays:-0}" -gt 0 ]; then
         # Data misses (reads and writes) per ray, from the events line: L1, then the last level.
-        for tracer in ours peer; do
+        for tracer in "${!count[@]}"; do
             awk -v k="$kind" -v t="$tracer" -v n="$rays" '
                 /^events:/ { for (i = 2; i <= NF; i++) col[$i] = i }
                 /^(summary|totals):/ && !done { printf "%-11s %8s %16s L1 misses/ray %6.2f, L2 misses/ray %6.2f\n", "", "", t,
                     ($col["D1mr"] + $col["D1mw"]) / n, ($col["DLmr"] + $col["DLmw"]) / n; done = 1 }' "$out/$kind.$tracer"
         done
     fi
+    unset count
 done
 rm -rf "$out"
