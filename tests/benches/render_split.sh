@@ -2,7 +2,8 @@
 # Where the whole render's time goes against its own traversal (issue 15, item 2), by
 # perf's samples inside one process: the render of a3-accel's render_rate example
 # (the bunny at 1024², one thread, ROUNDS renders), its samples split into the
-# traversal (Bvh::traverse, Bvh::intersect, a1's resolve, the triangle test, the
+# traversal (Bvh::traverse and its loop Bvh::visit, Bvh::nearest, Bvh::intersect, a1's
+# resolve, the triangle test, the
 # thread-local stack) and the rest of the render pass (the frame loop with the camera
 # rays, Phong, powf, the image's allocation and first touch). Loading the mesh and
 # building the BVH are left out.
@@ -36,8 +37,8 @@ for run in $(seq "${RUNS:-3}"); do
     perf report -i "$data/perf.data" --no-children --sort symbol -F overhead,sample,sym 2>/dev/null >"$data/report"
     python3 - "$data/report" "$run" <<'PY'
 import re, sys
-traversal_fns = ("Bvh::traverse", "Aggregate>::intersect", "resolve_with_vertices", "test_triangle",
-                 "LocalKey", "call_once", "Search")
+traversal_fns = ("Bvh::traverse", "Bvh::visit", "Bvh::nearest", "Aggregate>::intersect", "resolve_with_vertices",
+                 "test_triangle", "LocalKey", "call_once", "Search")
 # Outside the render pass: the mesh's loading, the BVH's build, the rays made up front.
 outside = ("build", "tobj", "obj::", "memchr", "from_str", "CharSearcher", "SpecFromIter", "memmove",
            "render_rate::main", "dec2flt", "Lines", "_int_free", "malloc")
