@@ -420,13 +420,10 @@ impl<'s> Bvh<'s> {
             return self.traverse::<ANY>(tree, ray, None, search, stack, 0);
         };
         let (met, t) = root.hit(&ray.wide, search.cull_distance());
-        let Some((top, next)) = next_children::<ANY>(stack, 0, met, t, &root.children) else {
-            search.stats.nodes_visited += 1;
-            return false;
-        };
+        search.stats.nodes_visited += 1;
+        let Some((top, next)) = next_children::<ANY>(stack, 0, met, t, &root.children) else { return false };
         // The child to enter first goes on top of the others, to be popped first.
         stack[top & STACK_MASK] = (next, 0.0);
-        search.stats.nodes_visited += 1;
         self.visit::<ANY>(tree, ray, None, search, stack, 0, top + 1)
     }
 

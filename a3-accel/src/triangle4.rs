@@ -140,8 +140,8 @@ impl TriangleBlock {
 /// triangles not in `ahead` or `undecided` misses.
 #[derive(Clone, Copy, Debug)]
 pub struct BlockHits {
-    /// Lanes that hit at t > δt, if their t is also below the search's bound and the
-    /// triangle has area ([`BlockHits::answer`], asked lane by lane).
+    /// Lanes that hit at t > δt, if their t is also below the search's bound
+    /// ([`BlockHits::answer`], asked lane by lane).
     pub ahead: u32,
     /// Lanes for a1's kernel to decide: an edge function exactly 0, or t within δt of 0.
     pub undecided: u32,
