@@ -407,18 +407,20 @@ fn main() -> Result<(), String> {
             };
             // The whole `Aggregate` call of a closest hit, with a1's resolve of the hit.
             let resolved = |r: &Ray, s: &mut RayStats| bvh.intersect(r, f32::INFINITY, s).is_some();
-            // One pass (callgrind) counts the whole call, as it always has, or with
-            // NEAREST=1 `nearest`; otherwise both are measured.
+            // A closest hit's one pass (callgrind) counts the whole call, as it always
+            // has, or `nearest` with NEAREST=1; timed rounds measure both.
             let is_closest = matches!(query, Query::Closest);
-            let (whole, closest) = (is_closest && one_pass() && !nearest_only(), is_closest && !one_pass());
+            let one_pass_whole = is_closest && one_pass() && !nearest_only();
+            let also_resolved = is_closest && !one_pass();
             let theirs = |r: &Ray, _: &mut RayStats| peer.as_ref().is_some_and(|p| p.trace(r, query));
             let (mut a, mut b, mut c, mut first) = (Vec::new(), Vec::new(), Vec::new(), None);
             for _ in 0..if one_pass() { 1 } else { rounds } {
                 if std::env::var_os("ONLY_PEER").is_none() {
-                    let m = if whole { measure(rays, seconds, resolved) } else { measure(rays, seconds, ours) };
+                    let m =
+                        if one_pass_whole { measure(rays, seconds, resolved) } else { measure(rays, seconds, ours) };
                     first.get_or_insert(m);
                     a.push(m.mrays);
-                    if closest {
+                    if also_resolved {
                         c.push(measure(rays, seconds, resolved).mrays);
                     }
                 }
@@ -450,7 +452,7 @@ fn main() -> Result<(), String> {
                 let (mut a, mut b, mut c) = (Vec::new(), Vec::new(), Vec::new());
                 for _ in 0..rounds {
                     a.push(measure_parallel(rays, seconds, ours));
-                    if closest {
+                    if also_resolved {
                         c.push(measure_parallel(rays, seconds, resolved));
                     }
                     if peer.is_some() {
