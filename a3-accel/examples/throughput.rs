@@ -52,8 +52,7 @@
 //! `tests/benches/traversal_callgrind.sh`; closest hits through the whole call, or
 //! `Bvh::nearest` with `NEAREST=1`), `ONLY=primary,close-up,random,shadow,shadow-rnd`
 //! (any of them), `THREADS=0` to skip the
-//! all-thread runs, `NODE_TEST=sse` to test nodes with the baseline's SSE where the
-//! processor has AVX (`BvhOptions::avx`; the hits are the same).
+//! all-thread runs.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -306,7 +305,7 @@ fn main() -> Result<(), String> {
         p
     });
     for leaf_size in leaf_sizes {
-        let options = BvhOptions { leaf_size, avx: std::env::var("NODE_TEST").as_deref() != Ok("sse") };
+        let options = BvhOptions { leaf_size };
         let start = Instant::now();
         let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().map_err(|e| e.to_string())?;
         let bvh = one.install(|| Bvh::new(&scene, &options));
@@ -364,11 +363,10 @@ fn main() -> Result<(), String> {
             .collect();
 
         println!(
-            "leaf size {leaf_size}: build {build_1:.3} s on 1 thread, {build_n:.3} s on {}; {} wide nodes, {:.1} bytes/triangle; nodes tested with {}",
+            "leaf size {leaf_size}: build {build_1:.3} s on 1 thread, {build_n:.3} s on {}; {} wide nodes, {:.1} bytes/triangle",
             rayon::current_num_threads(),
             summary.nodes,
-            summary.bytes as f64 / triangles as f64,
-            bvh.node_test()
+            summary.bytes as f64 / triangles as f64
         );
         let kinds: [(&str, &[Ray], Query, &str); 5] = [
             ("primary", &primary, Query::Closest, "hit"),

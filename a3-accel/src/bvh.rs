@@ -20,16 +20,15 @@
 //! reused from ray to ray. The root's eight children are tested before the loop is
 //! set up, so a ray that meets none of them (a camera ray past the model) costs one
 //! node test and little else. At a wide node the eight child boxes are tested at once
-//! ([`Node8::hit`]; with AVX where the processor has it, [`crate::node_test`], for
-//! which the whole traversal is compiled a second time); the ray goes on into the
-//! nearest child met and the others are pushed, to be skipped when popped if the ray
-//! has meanwhile found a hit nearer than where it would enter them. A leaf's
-//! triangles are tested four at a time by [`crate::triangle4`] (a1's watertight test
-//! in SIMD lanes, bit for bit, with a1's own kernel for the rare lanes it leaves
-//! undecided), and the hits go through [`crate::closest`], which keeps the result
-//! exactly brute force's. An any-hit query ([`Bvh::occluded`], for shadow rays) goes
-//! on into the farthest child instead, where what blocks a ray leaving a surface is
-//! likelier to be, and stops at the first primitive that blocks the ray. All per-ray data (inverse
+//! ([`Node8::hit`]); the ray goes on into the nearest child met and the others are
+//! pushed, to be skipped when popped if the ray has meanwhile found a hit nearer
+//! than where it would enter them. A leaf's triangles are tested four at a time by
+//! [`crate::triangle4`] (a1's watertight test in SIMD lanes, bit for bit, with a1's
+//! own kernel for the rare lanes it leaves undecided), and the hits go through
+//! [`crate::closest`], which keeps the result exactly brute force's. An
+//! any-hit query ([`Bvh::occluded`], for shadow rays) goes on into the farthest
+//! child instead, where what blocks a ray leaving a surface is likelier to be, and
+//! stops at the first primitive that blocks the ray. All per-ray data (inverse
 //! direction, the triangle test's shear) is computed once per ray and space; the
 //! triangle part only once a leaf with triangles is reached. A closest hit is
 //! resolved with the vertices its leaf tested, not read again from the mesh.
@@ -69,24 +68,20 @@ use common::transform::Transform;
 use crate::aabb::{Aabb, SlabRay};
 use crate::build::{self, MAX_DEPTH};
 use crate::closest::{Retest, Search};
-use crate::node_test::{Avx, NodeTest, Sse, Traversal};
 use crate::primitive::{PrimId, Primitive, Slot, shape_primitives};
 use crate::triangle4::{BlockLanes, BlockRay, TriangleBlock};
-use crate::wide::{ChildRef, Node8, WIDTH, collapse};
+use crate::wide::{ChildRef, Node8, WIDTH, WideRay, collapse};
 
 /// How the BVH is built.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct BvhOptions {
     /// Most primitives in one leaf (≥ 1).
     pub leaf_size: usize,
-    /// Test nodes with AVX where the processor has it (the baseline SSE otherwise);
-    /// both give the same hits, bit for bit.
-    pub avx: bool,
 }
 
 impl Default for BvhOptions {
     fn default() -> Self {
-        Self { leaf_size: 4, avx: true }
+        Self { leaf_size: 4 }
     }
 }
 
@@ -256,26 +251,19 @@ pub struct Instance {
 /// triangle tests' precomputations are made when first needed: the block test's at
 /// the first leaf with triangles (a ray that misses everything, or meets only
 /// spheres, never pays for it), a1's only for a lane the block test leaves to a1.
-struct LocalRay<T: NodeTest> {
-    test: T,
+struct LocalRay {
     ray: Ray,
-    wide: T::Ray,
+    wide: WideRay,
     slab: SlabRay,
     block: Option<BlockRay>,
     triangle: Option<TriangleRay>,
 }
 
-impl<T: NodeTest> LocalRay<T> {
+impl LocalRay {
     #[inline(always)]
-    fn new(ray: Ray, test: T) -> Self {
+    fn new(ray: Ray) -> Self {
         let slab = SlabRay::new(&ray);
-        Self { test, ray, wide: test.ray(&slab), slab, block: None, triangle: None }
-    }
-
-    /// Which of `node`'s children the ray meets below `t_max`, and where it enters them.
-    #[inline(always)]
-    fn hit(&self, node: &Node8, t_max: f32) -> (u32, [Vec4; 2]) {
-        self.test.hit(node, &self.wide, t_max)
+        Self { ray, wide: WideRay::new(&slab), slab, block: None, triangle: None }
     }
 
     /// The block test's form of the ray, made if not done yet.
@@ -322,8 +310,6 @@ pub struct Bvh<'s> {
     /// For rays with NaN or infinite components, whose hits are defined by what
     /// brute force does with them.
     brute_force: BruteForce<'s>,
-    /// The AVX node test, where the processor has it and the options allow it.
-    avx: Option<Avx>,
 }
 
 impl<'s> Bvh<'s> {
@@ -381,7 +367,6 @@ impl<'s> Bvh<'s> {
             object_trees,
             instances,
             brute_force: BruteForce::new(scene),
-            avx: if options.avx { Avx::new() } else { None },
         }
     }
 
@@ -390,13 +375,6 @@ impl<'s> Bvh<'s> {
     #[must_use]
     pub fn bounds(&self) -> Aabb {
         self.top.bounds
-    }
-
-    /// Which instructions test the nodes: `"AVX"` (eight lanes in one register) or
-    /// `"SSE"` (two groups of four), see [`crate::node_test`].
-    #[must_use]
-    pub fn node_test(&self) -> &'static str {
-        if self.avx.is_some() { "AVX" } else { "SSE" }
     }
 
     /// Size and memory of the structure.
@@ -420,43 +398,15 @@ impl<'s> Bvh<'s> {
         if self.top.is_empty() {
             return false;
         }
+        let mut local = LocalRay::new(*ray);
         STACK.with(|cell| match cell.try_borrow_mut() {
-            Ok(mut stack) => self.search_on::<ANY>(ray, search, &mut stack),
+            Ok(mut stack) => self.traverse_top::<ANY>(&mut local, search, &mut stack),
             // Only if a search ran inside a search on this thread; never in practice.
-            Err(_) => self.search_on::<ANY>(ray, search, &mut Box::new([(ChildRef::UNUSED, 0.0); STACK_SIZE])),
+            Err(_) => {
+                let mut stack = Box::new([(ChildRef::UNUSED, 0.0); STACK_SIZE]);
+                self.traverse_top::<ANY>(&mut local, search, &mut stack)
+            }
         })
-    }
-
-    /// [`Bvh::search`] with `stack`, its nodes tested with AVX where the BVH may
-    /// use it (the dispatch is inside the stack's `LocalKey::with`, which is not
-    /// inlined: around it, the traversal would be compiled without AVX).
-    #[inline(always)]
-    fn search_on<const ANY: bool>(&self, ray: &Ray, search: &mut Search<'_>, stack: &mut Stack) -> bool {
-        let op = TopSearch::<ANY> { bvh: self, ray, search, stack };
-        match self.avx {
-            Some(avx) => avx.enable(op),
-            None => Sse.enable(op),
-        }
-    }
-
-    /// Traverses instance `inst`'s `tree` with `ray` (world space), as brute force
-    /// does. Out of line: the traversal is recursive here, and each instance's
-    /// traversal enters [`NodeTest::enable`] anew.
-    #[inline(never)]
-    #[allow(clippy::too_many_arguments)]
-    fn search_instance<const ANY: bool, T: NodeTest>(
-        &self,
-        inst: &Instance,
-        tree: &Tree,
-        ray: &LocalRay<T>,
-        search: &mut Search<'_>,
-        stack: &mut Stack,
-        top: usize,
-    ) -> bool {
-        let test = ray.test;
-        // Into object space exactly as brute force does it.
-        let ray = inst.transform.as_ref().map_or(ray.ray, |t| t.ray_to_object(&ray.ray));
-        test.enable(InstanceSearch::<ANY> { bvh: self, tree, ray, object: inst.object, search, stack, top })
     }
 
     /// [`Bvh::traverse`] of the top-level tree, with the root's children tested
@@ -464,32 +414,26 @@ impl<'s> Bvh<'s> {
     /// ray past the model, a reflection leaving the scene) ends at this one node,
     /// without the loop's set-up.
     #[inline(always)]
-    fn traverse_top<const ANY: bool, T: NodeTest>(
-        &self,
-        ray: &mut LocalRay<T>,
-        search: &mut Search<'_>,
-        stack: &mut Stack,
-    ) -> bool {
+    fn traverse_top<const ANY: bool>(&self, ray: &mut LocalRay, search: &mut Search<'_>, stack: &mut Stack) -> bool {
         let tree = &self.top;
         let Some(root) = tree.nodes.get(tree.root.index as usize).filter(|_| !tree.root.is_leaf()) else {
-            return self.traverse::<ANY, T>(tree, ray, None, search, stack, 0);
+            return self.traverse::<ANY>(tree, ray, None, search, stack, 0);
         };
-        let (met, t) = ray.hit(root, search.cull_distance());
+        let (met, t) = root.hit(&ray.wide, search.cull_distance());
         search.stats.nodes_visited += 1;
         let Some((top, next)) = next_children::<ANY>(stack, 0, met, t, &root.children) else { return false };
         // The child to enter first goes on top of the others, to be popped first.
         stack[top & STACK_MASK] = (next, 0.0);
-        self.visit::<ANY, T>(tree, ray, None, search, stack, 0, top + 1)
+        self.visit::<ANY>(tree, ray, None, search, stack, 0, top + 1)
     }
 
     /// Traverses `tree` with `ray` (in the tree's space); `object` names the object of
     /// every primitive when the tree is an instance's. Returns true when an any-hit
     /// query found its hit.
-    #[inline(always)]
-    fn traverse<const ANY: bool, T: NodeTest>(
+    fn traverse<const ANY: bool>(
         &self,
         tree: &Tree,
-        ray: &mut LocalRay<T>,
+        ray: &mut LocalRay,
         object: Option<u32>,
         search: &mut Search<'_>,
         stack: &mut Stack,
@@ -505,17 +449,16 @@ impl<'s> Bvh<'s> {
         } else {
             stack[base & STACK_MASK] = (tree.root, 0.0);
         }
-        self.visit::<ANY, T>(tree, ray, object, search, stack, base, base + 1)
+        self.visit::<ANY>(tree, ray, object, search, stack, base, base + 1)
     }
 
     /// The traversal loop of [`Bvh::traverse`]: visits what the stack holds between
     /// `base` and `top`, and what the ray meets below it.
     #[allow(clippy::too_many_arguments)]
-    #[inline(always)]
-    fn visit<const ANY: bool, T: NodeTest>(
+    fn visit<const ANY: bool>(
         &self,
         tree: &Tree,
-        ray: &mut LocalRay<T>,
+        ray: &mut LocalRay,
         object: Option<u32>,
         search: &mut Search<'_>,
         stack: &mut Stack,
@@ -536,14 +479,13 @@ impl<'s> Bvh<'s> {
                 while !node.is_leaf() {
                     nodes += 1;
                     let n = &tree.nodes[node.index as usize];
-                    let (met, t) = ray.hit(n, search.cull_distance());
+                    let (met, t) = n.hit(&ray.wide, search.cull_distance());
                     (top, node) = match next_children::<ANY>(stack, top, met, t, &n.children) {
                         Some(next) => next,
                         None => break,
                     };
                 }
-                if node.is_leaf() && self.visit_leaf::<ANY, T>(tree, node, ray, object, search, stack, top, &mut tests)
-                {
+                if node.is_leaf() && self.visit_leaf::<ANY>(tree, node, ray, object, search, stack, top, &mut tests) {
                     break 'visit true;
                 }
             }
@@ -560,11 +502,11 @@ impl<'s> Bvh<'s> {
     /// returns true when an any-hit query found its hit.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    fn visit_leaf<const ANY: bool, T: NodeTest>(
+    fn visit_leaf<const ANY: bool>(
         &self,
         tree: &Tree,
         node: ChildRef,
-        ray: &mut LocalRay<T>,
+        ray: &mut LocalRay,
         object: Option<u32>,
         search: &mut Search<'_>,
         stack: &mut Stack,
@@ -620,7 +562,7 @@ impl<'s> Bvh<'s> {
                 let lane = others.trailing_zeros() as usize;
                 others &= others - 1;
                 let slot = tree.slots.get(first_slot + lane).copied().unwrap_or(Slot::Empty);
-                if self.test_other::<ANY, T>(tree, slot, id(lane), ray, search, stack, top) && ANY {
+                if self.test_other::<ANY>(tree, slot, id(lane), ray, search, stack, top) && ANY {
                     return true;
                 }
             }
@@ -634,10 +576,10 @@ impl<'s> Bvh<'s> {
     /// can be trusted with such a ray: NaN slabs are dropped, so every slot, the
     /// unused ones too, would be "met"; here [`ChildRef::UNUSED`] marks them. Rare, so
     /// a `Vec` is its stack.
-    fn scan<const ANY: bool, T: NodeTest>(
+    fn scan<const ANY: bool>(
         &self,
         tree: &Tree,
-        ray: &mut LocalRay<T>,
+        ray: &mut LocalRay,
         object: Option<u32>,
         search: &mut Search<'_>,
         stack: &mut Stack,
@@ -646,7 +588,7 @@ impl<'s> Bvh<'s> {
         let (mut pending, mut tests, mut blocked) = (vec![tree.root], 0, false);
         while let Some(node) = pending.pop() {
             if node.is_leaf() {
-                if self.visit_leaf::<ANY, T>(tree, node, ray, object, search, stack, top, &mut tests) {
+                if self.visit_leaf::<ANY>(tree, node, ray, object, search, stack, top, &mut tests) {
                     blocked = true;
                     break;
                 }
@@ -662,13 +604,12 @@ impl<'s> Bvh<'s> {
     /// Tests a primitive that is not a triangle; returns true when it blocks the ray
     /// (any-hit) or an any-hit query below it (in an instance) found its hit.
     #[allow(clippy::too_many_arguments)]
-    #[inline(always)]
-    fn test_other<const ANY: bool, T: NodeTest>(
+    fn test_other<const ANY: bool>(
         &self,
         tree: &Tree,
         slot: Slot,
         id: PrimId,
-        ray: &mut LocalRay<T>,
+        ray: &mut LocalRay,
         search: &mut Search<'_>,
         stack: &mut Stack,
         top: usize,
@@ -686,55 +627,16 @@ impl<'s> Bvh<'s> {
             Slot::Instance(i) => {
                 let Some(inst) = self.instances.get(i as usize) else { return false };
                 let Some(tree) = self.object_trees.get(inst.tree as usize) else { return false };
-                return self.search_instance::<ANY, T>(inst, tree, ray, search, stack, top);
+                // Into object space exactly as brute force does it.
+                let mut local = LocalRay::new(inst.transform.as_ref().map_or(ray.ray, |t| t.ray_to_object(&ray.ray)));
+                if !is_finite(&local.ray, search.t_max()) {
+                    return self.scan::<ANY>(tree, &mut local, Some(inst.object), search, stack, top);
+                }
+                return self.traverse::<ANY>(tree, &mut local, Some(inst.object), search, stack, top);
             }
             Slot::Triangle | Slot::Empty => {}
         }
         false
-    }
-}
-
-/// The search of the whole scene, run by a [`NodeTest`].
-struct TopSearch<'a, 's, 'r, const ANY: bool> {
-    bvh: &'a Bvh<'s>,
-    ray: &'a Ray,
-    search: &'a mut Search<'r>,
-    stack: &'a mut Stack,
-}
-
-impl<T: NodeTest, const ANY: bool> Traversal<T> for TopSearch<'_, '_, '_, ANY> {
-    type Output = bool;
-
-    #[inline(always)]
-    fn run(self, test: T) -> bool {
-        let mut ray = LocalRay::new(*self.ray, test);
-        self.bvh.traverse_top::<ANY, T>(&mut ray, self.search, self.stack)
-    }
-}
-
-/// The search of an instance's tree, with the ray in its object space, run by a
-/// [`NodeTest`].
-struct InstanceSearch<'a, 's, 'r, const ANY: bool> {
-    bvh: &'a Bvh<'s>,
-    tree: &'a Tree,
-    ray: Ray,
-    object: u32,
-    search: &'a mut Search<'r>,
-    stack: &'a mut Stack,
-    top: usize,
-}
-
-impl<T: NodeTest, const ANY: bool> Traversal<T> for InstanceSearch<'_, '_, '_, ANY> {
-    type Output = bool;
-
-    #[inline(always)]
-    fn run(self, test: T) -> bool {
-        let Self { bvh, tree, ray, object, search, stack, top } = self;
-        let mut ray = LocalRay::new(ray, test);
-        if !is_finite(&ray.ray, search.t_max()) {
-            return bvh.scan::<ANY, T>(tree, &mut ray, Some(object), search, stack, top);
-        }
-        bvh.traverse::<ANY, T>(tree, &mut ray, Some(object), search, stack, top)
     }
 }
 
@@ -782,7 +684,7 @@ fn test_analytic<const ANY: bool>(
 /// baseline x86-64 target has no popcount instruction).
 const LANES_SET: [u8; 16] = [0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4];
 
-/// Where the ray goes from a node whose children met it (the bits of `met`; entry distances `t`):
+/// Where the ray goes from a node whose children `met` it (entry distances `t`):
 /// `None` when it meets none, else the nearest child and the new top of the stack,
 /// with the others pushed. One child met (the most common case deep in the tree)
 /// needs no stack; two are ordered by one comparison. Three or more are sorted
@@ -800,11 +702,11 @@ const LANES_SET: [u8; 16] = [0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4];
 fn next_children<const ANY: bool>(
     stack: &mut Stack,
     top: usize,
-    met: u32,
+    met: [BVec4A; 2],
     t: [Vec4; 2],
     children: &[ChildRef; WIDTH],
 ) -> Option<(usize, ChildRef)> {
-    let mask = met & 0xff;
+    let mask = (met[0].bitmask() | met[1].bitmask() << 4) & 0xff;
     if mask == 0 {
         return None;
     }
@@ -822,7 +724,7 @@ fn next_children<const ANY: bool>(
         return Some((top + 1, children[next]));
     }
     if ANY {
-        return Some(push_farthest_first(stack, top, mask, t, children));
+        return Some(push_farthest_first(stack, top, mask, met, t, children));
     }
     let mut order = [0usize; WIDTH];
     let mut n = 0;
@@ -853,7 +755,7 @@ fn entry_distances(t: [Vec4; 2]) -> [f32; WIDTH] {
     [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]]
 }
 
-/// Of the children met (the bits of `mask`, with entry distances `t`), returns the
+/// Of the children met (`met`, the bits of `mask`, with entry distances `t`), returns the
 /// farthest and pushes the others above `top`; returns the new top too (an any-hit
 /// query's order, see [`next_children`]). Without branches: the farthest is found by
 /// a SIMD maximum, and child i of the others goes to slot `top + (others before i)`
@@ -864,11 +766,11 @@ fn push_farthest_first(
     stack: &mut Stack,
     top: usize,
     mask: u32,
+    met: [BVec4A; 2],
     t: [Vec4; 2],
     children: &[ChildRef; WIDTH],
 ) -> (usize, ChildRef) {
-    let lanes = |bits: u32| BVec4A::new(bits & 1 != 0, bits & 2 != 0, bits & 4 != 0, bits & 8 != 0);
-    let masked = [0, 1].map(|h| Vec4::select(lanes(mask >> (4 * h)), t[h], Vec4::NEG_INFINITY));
+    let masked = [Vec4::select(met[0], t[0], Vec4::NEG_INFINITY), Vec4::select(met[1], t[1], Vec4::NEG_INFINITY)];
     let farthest = Vec4::splat(masked[0].max(masked[1]).max_element());
     let at_farthest = masked[0].cmpeq(farthest).bitmask() | masked[1].cmpeq(farthest).bitmask() << 4;
     let farthest = (at_farthest & mask).trailing_zeros() as usize & 7;
@@ -996,12 +898,20 @@ mod tests {
             // Distinct distances in a scrambled order.
             let td: [f32; WIDTH] = std::array::from_fn(|i| ((i * 5 + mask as usize) % WIDTH) as f32 + 0.5);
             let t = [Vec4::from_slice(&td[..4]), Vec4::from_slice(&td[4..])];
+            let met = [0, 4].map(|h| {
+                BVec4A::new(
+                    mask >> h & 1 != 0,
+                    mask >> (h + 1) & 1 != 0,
+                    mask >> (h + 2) & 1 != 0,
+                    mask >> (h + 3) & 1 != 0,
+                )
+            });
             for any in [false, true] {
                 let base = 7;
                 let next = if any {
-                    next_children::<true>(&mut stack, base, mask, t, &children)
+                    next_children::<true>(&mut stack, base, met, t, &children)
                 } else {
-                    next_children::<false>(&mut stack, base, mask, t, &children)
+                    next_children::<false>(&mut stack, base, met, t, &children)
                 };
                 let Some((top, entered)) = next else {
                     assert_eq!(mask, 0);

@@ -4,9 +4,8 @@
 //! the way to its hit. A node with eight children stores their eight boxes
 //! *structure-of-arrays*, plane by plane (`lo.x` of children 0–3, of children 4–7,
 //! then `hi.x`, …), so the slab test of [`crate::aabb`] runs on four children at once
-//! in each of glam's `Vec4` registers (SSE on x86-64), or on all eight in one AVX
-//! register where the processor has it ([`crate::node_test`]), and the tree is about
-//! a third as deep as the binary one. Each node is 256 bytes, four cache lines, aligned to
+//! in each of glam's `Vec4` registers (SSE on x86-64), and the tree is about a third
+//! as deep as the binary one. Each node is 256 bytes, four cache lines, aligned to
 //! 128: x86 cores fetch 64-byte lines in aligned pairs (the L2's adjacent-line
 //! prefetcher), so two misses bring the whole node.
 //!
@@ -26,6 +25,7 @@
 //! (lo = +∞, hi = −∞), which no ray with a finite origin and direction meets:
 //! on every axis it enters at +∞ and leaves at −∞.
 
+use common::glam::BVec4A;
 use common::math::{Vec3, Vec4};
 
 use crate::aabb::Aabb;
@@ -100,14 +100,14 @@ impl Node8 {
         Self { bounds: [[[Vec4::INFINITY; 2], [Vec4::NEG_INFINITY; 2]]; 3], children: [ChildRef::UNUSED; WIDTH] };
 
     /// The slab test of [`crate::aabb::Aabb::hit`] against all eight children at once:
-    /// which children are met with 0 ≤ t ≤ `t_max` (bit i for child i), and their
-    /// entry distances (children 0–3, then 4–7).
+    /// which children are met with 0 ≤ t ≤ `t_max` (lane masks), and their entry
+    /// distances (children 0–3, then 4–7).
     ///
     /// NaN safety: `_mm_max_ps(a, b)` returns `b` when either is NaN, so with the
     /// running value as `b` a NaN slab (origin in a face's plane) is dropped.
     #[inline(always)]
     #[must_use]
-    pub fn hit(&self, ray: &WideRay, t_max: f32) -> (u32, [Vec4; 2]) {
+    pub fn hit(&self, ray: &WideRay, t_max: f32) -> ([BVec4A; 2], [Vec4; 2]) {
         let mut enter = [Vec4::ZERO; 2];
         let mut exit = [Vec4::splat(t_max); 2];
         for axis in 0..3 {
@@ -118,7 +118,7 @@ impl Node8 {
                 exit[half] = ((far[half] - ray.origin[axis]) * ray.inv_dir_far[axis]).min(exit[half]);
             }
         }
-        (enter[0].cmple(exit[0]).bitmask() | enter[1].cmple(exit[1]).bitmask() << 4, enter)
+        ([enter[0].cmple(exit[0]), enter[1].cmple(exit[1])], enter)
     }
 
     /// The box of child `slot`.
@@ -245,6 +245,7 @@ mod tests {
             for d in dirs {
                 let s = SlabRay::new(&Ray::new(o, d));
                 let (met, t) = node.hit(&WideRay::new(&s), f32::INFINITY);
+                let met = met[0].bitmask() | met[1].bitmask() << 4;
                 assert_eq!(met & !0b1010_0001, 0, "the empty slots are never hit");
                 for (i, b) in boxes.iter().enumerate() {
                     let (slot, scalar) = (slots[i], b.hit(&s, f32::INFINITY));

@@ -38,7 +38,6 @@ for run in $(seq "${RUNS:-3}"); do
     python3 - "$data/report" "$run" <<'PY'
 import re, sys
 traversal_fns = ("Bvh::traverse", "Bvh::visit", "Bvh::nearest", "Aggregate>::intersect", "resolve_with_vertices",
-                 "V3::vectorize",
                  "test_triangle", "LocalKey", "call_once", "Search")
 # Outside the render pass: the mesh's loading, the BVH's build, the rays made up front.
 outside = ("build", "tobj", "obj::", "memchr", "from_str", "CharSearcher", "SpecFromIter", "memmove",
