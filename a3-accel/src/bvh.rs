@@ -219,6 +219,12 @@ impl Tree {
         self.count == 0
     }
 
+    /// The root node, unless the root is a leaf.
+    #[inline(always)]
+    fn wide_root(&self) -> Option<&Node8> {
+        self.nodes.get(self.root.index as usize).filter(|_| !self.root.is_leaf())
+    }
+
     /// Number of wide nodes.
     #[must_use]
     pub fn node_count(&self) -> usize {
@@ -392,37 +398,60 @@ impl<'s> Bvh<'s> {
         }
     }
 
-    /// Runs the search for `ray` through the whole scene.
+    /// Runs the search for `ray` through the whole scene, starting with the
+    /// children of the top-level root. A closest-hit ray (a camera ray, a
+    /// reflection) may miss them all: it meets them here, before the thread's
+    /// stack is reached, and one that misses ends without paying for anything else
+    /// (61 % of the bunny's camera rays). An any-hit ray starts on a surface, inside
+    /// the root's box, and goes on: it meets them inside, in [`Bvh::traverse_top`],
+    /// where it does not pay for handing the result over.
     #[inline]
     fn search<const ANY: bool>(&self, ray: &Ray, search: &mut Search<'_>) -> bool {
         if self.top.is_empty() {
             return false;
         }
         let mut local = LocalRay::new(*ray);
+        let met = match self.top.wide_root() {
+            Some(root) if !ANY => match RootMet::test(root, &local.wide, search) {
+                None => return false,
+                met => met,
+            },
+            _ => None,
+        };
         STACK.with(|cell| match cell.try_borrow_mut() {
-            Ok(mut stack) => self.traverse_top::<ANY>(&mut local, search, &mut stack),
+            Ok(mut stack) => self.traverse_top::<ANY>(&mut local, met, search, &mut stack),
             // Only if a search ran inside a search on this thread; never in practice.
             Err(_) => {
                 let mut stack = Box::new([(ChildRef::UNUSED, 0.0); STACK_SIZE]);
-                self.traverse_top::<ANY>(&mut local, search, &mut stack)
+                self.traverse_top::<ANY>(&mut local, met, search, &mut stack)
             }
         })
     }
 
-    /// [`Bvh::traverse`] of the top-level tree, with the root's children tested
-    /// before the traversal loop is entered: a ray that meets none of them (a camera
-    /// ray past the model, a reflection leaving the scene) ends at this one node,
-    /// without the loop's set-up.
+    /// [`Bvh::traverse`] of the top-level tree, with the root's children met first
+    /// (`met`, where [`Bvh::search`] has done it): the child to enter first goes on
+    /// top of the others, to be popped first, and the traversal loop takes it from
+    /// there, without the root's entry on the stack.
     #[inline(always)]
-    fn traverse_top<const ANY: bool>(&self, ray: &mut LocalRay, search: &mut Search<'_>, stack: &mut Stack) -> bool {
+    fn traverse_top<const ANY: bool>(
+        &self,
+        ray: &mut LocalRay,
+        met: Option<RootMet<'_>>,
+        search: &mut Search<'_>,
+        stack: &mut Stack,
+    ) -> bool {
         let tree = &self.top;
-        let Some(root) = tree.nodes.get(tree.root.index as usize).filter(|_| !tree.root.is_leaf()) else {
-            return self.traverse::<ANY>(tree, ray, None, search, stack, 0);
+        let met = match (met, tree.wide_root()) {
+            (Some(met), _) => met,
+            (None, Some(root)) => match RootMet::test(root, &ray.wide, search) {
+                Some(met) => met,
+                None => return false,
+            },
+            (None, None) => return self.traverse::<ANY>(tree, ray, None, search, stack, 0),
         };
-        let (met, t) = root.hit(&ray.wide, search.cull_distance());
-        search.stats.nodes_visited += 1;
-        let Some((top, next)) = next_children::<ANY>(stack, 0, met, t, &root.children) else { return false };
-        // The child to enter first goes on top of the others, to be popped first.
+        let Some((top, next)) = next_children::<ANY>(stack, 0, met.mask, met.met, met.t, met.children) else {
+            return false;
+        };
         stack[top & STACK_MASK] = (next, 0.0);
         self.visit::<ANY>(tree, ray, None, search, stack, 0, top + 1)
     }
@@ -480,7 +509,7 @@ impl<'s> Bvh<'s> {
                     nodes += 1;
                     let n = &tree.nodes[node.index as usize];
                     let (met, t) = n.hit(&ray.wide, search.cull_distance());
-                    (top, node) = match next_children::<ANY>(stack, top, met, t, &n.children) {
+                    (top, node) = match next_children::<ANY>(stack, top, lanes_met(met), met, t, &n.children) {
                         Some(next) => next,
                         None => break,
                     };
@@ -684,7 +713,36 @@ fn test_analytic<const ANY: bool>(
 /// baseline x86-64 target has no popcount instruction).
 const LANES_SET: [u8; 16] = [0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4];
 
-/// Where the ray goes from a node whose children `met` it (entry distances `t`):
+/// The children of a tree's root a ray meets ([`Node8::hit`]), tested before the
+/// traversal loop is set up.
+struct RootMet<'t> {
+    children: &'t [ChildRef; WIDTH],
+    /// [`lanes_met`] of `met`.
+    mask: u32,
+    met: [BVec4A; 2],
+    t: [Vec4; 2],
+}
+
+impl<'t> RootMet<'t> {
+    /// The children of `root` that `ray` meets within the search's bound, or `None`
+    /// when it meets none (the root counts as a node visited either way).
+    #[inline(always)]
+    fn test(root: &'t Node8, ray: &WideRay, search: &mut Search<'_>) -> Option<Self> {
+        search.stats.nodes_visited += 1;
+        let (met, t) = root.hit(ray, search.cull_distance());
+        let mask = lanes_met(met);
+        (mask != 0).then_some(Self { children: &root.children, mask, met, t })
+    }
+}
+
+/// The children met, one bit each (children 0–3, then 4–7), from a node test's lane masks.
+#[inline(always)]
+fn lanes_met(met: [BVec4A; 2]) -> u32 {
+    (met[0].bitmask() | met[1].bitmask() << 4) & 0xff
+}
+
+/// Where the ray goes from a node whose children `met` it (`mask`: [`lanes_met`] of
+/// `met`; entry distances `t`):
 /// `None` when it meets none, else the nearest child and the new top of the stack,
 /// with the others pushed. One child met (the most common case deep in the tree)
 /// needs no stack; two are ordered by one comparison. Three or more are sorted
@@ -702,11 +760,11 @@ const LANES_SET: [u8; 16] = [0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4];
 fn next_children<const ANY: bool>(
     stack: &mut Stack,
     top: usize,
+    mask: u32,
     met: [BVec4A; 2],
     t: [Vec4; 2],
     children: &[ChildRef; WIDTH],
 ) -> Option<(usize, ChildRef)> {
-    let mask = (met[0].bitmask() | met[1].bitmask() << 4) & 0xff;
     if mask == 0 {
         return None;
     }
@@ -909,9 +967,9 @@ mod tests {
             for any in [false, true] {
                 let base = 7;
                 let next = if any {
-                    next_children::<true>(&mut stack, base, met, t, &children)
+                    next_children::<true>(&mut stack, base, lanes_met(met), met, t, &children)
                 } else {
-                    next_children::<false>(&mut stack, base, met, t, &children)
+                    next_children::<false>(&mut stack, base, lanes_met(met), met, t, &children)
                 };
                 let Some((top, entered)) = next else {
                     assert_eq!(mask, 0);
