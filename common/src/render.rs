@@ -25,7 +25,7 @@ use std::time::Instant;
 use indicatif::{ParallelProgressIterator, ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
-use crate::aov::{AovBuffers, AovSet, FirstHit, NearestSample, NearestSampleHits, PrimaryHitAovs};
+use crate::aov::{AovBuffers, AovSet, FirstHit, HitRow, NearestSample, NearestSampleHits, PrimaryHitAovs};
 pub use crate::camera::CameraSample;
 
 use crate::camera::Camera;
@@ -392,7 +392,8 @@ impl<P: PixelSampler> ImageSampler for P {
 /// [`NearestSample`] so far; with `record.counts`, each pixel's rays and work are
 /// counted. What is not recorded costs a predictable branch a sample (one loop for
 /// every case keeps `trace` inlined into it). Samplers of [`PixelSampler::PIXEL_CENTRES`]
-/// have their rows traced four pixels at a time.
+/// have their rows traced four pixels at a time, in a loop of their own for renders
+/// with and without the hits ([`trace_centre_row`]).
 fn sample_rows<P: PixelSampler, T: SampleTracer>(
     sampler: &P,
     region: Region,
@@ -430,24 +431,11 @@ fn sample_rows<P: PixelSampler, T: SampleTracer>(
                 }
             };
             if P::PIXEL_CENTRES {
-                // A pixel is one sample, the nearest its centre by construction.
-                let width = colors.len();
-                let mut pixel_done = |dj: usize, c: Rgb, hit: FirstHit, stats: &RayStats| {
-                    colors[dj] = c;
-                    if hits {
-                        hit_row.set(dj, hit);
-                    }
-                    count_pixel(dj, stats);
-                };
-                let quads = width / 4 * 4;
-                for dj in (0..quads).step_by(4) {
-                    let j = region.x0 + dj as u32;
-                    trace.trace_centres4(j, k, &mut stats, |i, c, hit, stats| pixel_done(dj + i, c, hit, stats));
-                }
-                for dj in quads..width {
-                    let j = region.x0 + dj as u32;
-                    let (c, hit) = trace.trace_sample(CameraSample::at(j as f32, k as f32), &mut stats);
-                    pixel_done(dj, c, hit, &stats);
+                // Two copies of the loop: without the hits, a pixel's is not even made.
+                if hits {
+                    trace_centre_row::<true, T>(trace, region.x0, k, colors, &mut hit_row, &mut stats, count_pixel);
+                } else {
+                    trace_centre_row::<false, T>(trace, region.x0, k, colors, &mut hit_row, &mut stats, count_pixel);
                 }
             } else {
                 for (dj, px) in colors.iter_mut().enumerate() {
@@ -470,6 +458,40 @@ fn sample_rows<P: PixelSampler, T: SampleTracer>(
             a
         });
     SampledImage { image, stats, counts }
+}
+
+/// Row `k` of a sampler of [`PixelSampler::PIXEL_CENTRES`], from column `x0`: four
+/// pixels at a time ([`SampleTracer::trace_centres4`]), each pixel its one sample, the
+/// nearest its centre by construction. `HITS`: whether the primary hits go to
+/// `hit_row` (a constant, so that a render that records none does not even make them).
+#[inline(always)]
+fn trace_centre_row<const HITS: bool, T: SampleTracer>(
+    trace: &T,
+    x0: u32,
+    k: u32,
+    colors: &mut [Rgb],
+    hit_row: &mut HitRow<'_>,
+    stats: &mut RayStats,
+    mut count_pixel: impl FnMut(usize, &RayStats),
+) {
+    let width = colors.len();
+    let mut pixel_done = |dj: usize, c: Rgb, hit: FirstHit, stats: &RayStats| {
+        colors[dj] = c;
+        if HITS {
+            hit_row.set(dj, hit);
+        }
+        count_pixel(dj, stats);
+    };
+    let quads = width / 4 * 4;
+    for dj in (0..quads).step_by(4) {
+        let j = x0 + dj as u32;
+        trace.trace_centres4(j, k, stats, |i, c, hit, stats| pixel_done(dj + i, c, hit, stats));
+    }
+    for dj in quads..width {
+        let j = x0 + dj as u32;
+        let (c, hit) = trace.trace_sample(CameraSample::at(j as f32, k as f32), stats);
+        pixel_done(dj, c, hit, stats);
+    }
 }
 
 /// `height` empty rows of something a render does not record.
