@@ -717,7 +717,7 @@ const LANES_SET: [u8; 16] = [0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4];
 /// traversal loop is set up.
 struct RootMet<'t> {
     children: &'t [ChildRef; WIDTH],
-    /// [`lanes_met`] of `met`.
+    /// [`lanes_met`] of `met`, kept from the test that had to make it anyway.
     mask: u32,
     met: [BVec4A; 2],
     t: [Vec4; 2],
@@ -742,7 +742,8 @@ fn lanes_met(met: [BVec4A; 2]) -> u32 {
 }
 
 /// Where the ray goes from a node whose children `met` it (`mask`: [`lanes_met`] of
-/// `met`; entry distances `t`):
+/// `met`, made by the caller: the root's test has it already, and recomputing it here
+/// cost 2–7 instructions a ray; entry distances `t`):
 /// `None` when it meets none, else the nearest child and the new top of the stack,
 /// with the others pushed. One child met (the most common case deep in the tree)
 /// needs no stack; two are ordered by one comparison. Three or more are sorted
