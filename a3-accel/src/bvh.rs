@@ -260,7 +260,6 @@ pub struct Instance {
 struct LocalRay {
     ray: Ray,
     wide: WideRay,
-    slab: SlabRay,
     block: Option<BlockRay>,
     triangle: Option<TriangleRay>,
 }
@@ -268,8 +267,7 @@ struct LocalRay {
 impl LocalRay {
     #[inline(always)]
     fn new(ray: Ray) -> Self {
-        let slab = SlabRay::new(&ray);
-        Self { ray, wide: WideRay::new(&slab), slab, block: None, triangle: None }
+        Self { ray, wide: WideRay::new(&SlabRay::new(&ray)), block: None, triangle: None }
     }
 
     /// The block test's form of the ray, made if not done yet.
@@ -471,7 +469,7 @@ impl<'s> Bvh<'s> {
         // This tree's entries sit above `base`, those of the tree that led here.
         if tree.root.is_leaf() {
             search.stats.nodes_visited += 1;
-            match tree.bounds.hit(&ray.slab, search.cull_distance()) {
+            match tree.bounds.hit(&ray.wide.slab(), search.cull_distance()) {
                 Some(t) => stack[base & STACK_MASK] = (tree.root, t),
                 None => return false,
             }

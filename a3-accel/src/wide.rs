@@ -28,7 +28,7 @@
 use common::glam::BVec4A;
 use common::math::{Vec3, Vec4};
 
-use crate::aabb::Aabb;
+use crate::aabb::{Aabb, SlabRay};
 use crate::build::{BinaryTree, NodeKind};
 
 /// A reference to a child: a wide node, or a leaf's run of primitives.
@@ -74,6 +74,9 @@ pub struct WideRay {
     origin: [Vec4; 3],
     inv_dir: [Vec4; 3],
     inv_dir_far: [Vec4; 3],
+    /// Whether each component of 1/d is negative (the box's `hi` plane is then met
+    /// first), and the opposite (kept, not derived: deriving it in the traversal
+    /// loop cost 5–15 instructions a ray).
     negative: [bool; 3],
     positive: [bool; 3],
 }
@@ -82,7 +85,7 @@ impl WideRay {
     /// The four-lane form of a precomputed [`crate::aabb::SlabRay`].
     #[inline]
     #[must_use]
-    pub fn new(r: &crate::aabb::SlabRay) -> Self {
+    pub fn new(r: &SlabRay) -> Self {
         let splat = |v: Vec3| [Vec4::splat(v.x), Vec4::splat(v.y), Vec4::splat(v.z)];
         Self {
             origin: splat(r.origin),
@@ -90,6 +93,20 @@ impl WideRay {
             inv_dir_far: splat(r.inv_dir_far),
             negative: r.negative,
             positive: r.negative.map(|n| !n),
+        }
+    }
+
+    /// The scalar form again (lane 0 of each splat), for a tree whose root is a leaf
+    /// and so is met by [`Aabb::hit`]: a ray keeps one form, not both.
+    #[inline]
+    #[must_use]
+    pub fn slab(&self) -> SlabRay {
+        let lane0 = |v: &[Vec4; 3]| Vec3::new(v[0].x, v[1].x, v[2].x);
+        SlabRay {
+            origin: lane0(&self.origin),
+            inv_dir: lane0(&self.inv_dir),
+            inv_dir_far: lane0(&self.inv_dir_far),
+            negative: self.negative,
         }
     }
 }
@@ -187,7 +204,6 @@ fn convert(tree: &BinaryTree, i: usize, nodes: &mut Vec<Node8>) -> u32 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::aabb::SlabRay;
     use crate::build::build;
     use common::ray::Ray;
 
@@ -223,6 +239,19 @@ mod tests {
             }
         }
         assert!(seen.iter().all(|&s| s == 1));
+    }
+
+    #[test]
+    fn the_scalar_form_comes_back_unchanged() {
+        for d in [Vec3::new(0.3, -0.2, 1.0), Vec3::new(-0.0, 0.0, -1.0), Vec3::new(-1e-30, 2.0, 0.0)] {
+            let s = SlabRay::new(&Ray::new(Vec3::new(1.0, -2.0, 3.5), d));
+            let back = WideRay::new(&s).slab();
+            let bits = |v: Vec3| v.to_array().map(f32::to_bits);
+            assert_eq!(bits(back.origin), bits(s.origin));
+            assert_eq!(bits(back.inv_dir), bits(s.inv_dir), "{d:?}");
+            assert_eq!(bits(back.inv_dir_far), bits(s.inv_dir_far));
+            assert_eq!(back.negative, s.negative, "{d:?}");
+        }
     }
 
     #[test]
