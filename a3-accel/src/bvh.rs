@@ -685,7 +685,9 @@ fn test_triangle<const ANY: bool>(
         let id = id();
         PrimitiveHit { t: h.t, object: id.object, primitive: id.index, b: h.b }
     };
-    search.offer(|| id().order(), || Retest::Triangle(p, *ray), |t_max| intersect(t_max).map(hit));
+    // The hit holds the triangle's id: its order needs no second read of it.
+    let order = |h: &PrimitiveHit| PrimId { object: h.object, index: h.primitive }.order();
+    search.offer(order, || Retest::Triangle(p, *ray), |t_max| intersect(t_max).map(hit));
     false
 }
 
@@ -703,7 +705,7 @@ fn test_analytic<const ANY: bool>(
         return intersect(search.t_max()).is_some();
     }
     let hit = |(t, primitive)| PrimitiveHit { t, object: id.object, primitive, b: Vec3::ZERO };
-    search.offer(|| id.order(), || Retest::ByDistance, |t_max| intersect(t_max).map(hit));
+    search.offer(|_| id.order(), || Retest::ByDistance, |t_max| intersect(t_max).map(hit));
     false
 }
 

@@ -123,14 +123,15 @@ impl<'a> Search<'a> {
         self.t_max
     }
 
-    /// Offers the primitive at scan position `order()`: `kernel(t_max)` runs its
-    /// intersection test with the given bound; `retest` says how to run it again.
-    /// The order and the retest are asked for only when the kernel hits (most
-    /// offers miss, and the order is a load the miss never needs).
+    /// Offers a primitive: `kernel(t_max)` runs its intersection test with the given
+    /// bound; `order(hit)` gives its position in brute force's scan; `retest` says
+    /// how to run it again. The order and the retest are asked for only when the
+    /// kernel hits (most offers miss, and the order is a load the miss never needs);
+    /// the order is given the hit, which may already hold what it needs.
     #[inline(always)]
     pub fn offer(
         &mut self,
-        order: impl FnOnce() -> u64,
+        order: impl FnOnce(&PrimitiveHit) -> u64,
         retest: impl FnOnce() -> Retest,
         kernel: impl Fn(f32) -> Option<PrimitiveHit>,
     ) {
@@ -139,7 +140,7 @@ impl<'a> Search<'a> {
             Some(c) => band(c.hit.t).min(band(self.t_max)),
         };
         let Some(hit) = kernel(bound) else { return };
-        let candidate = Candidate { hit, order: order(), retest: retest() };
+        let candidate = Candidate { hit, order: order(&hit), retest: retest() };
         match self.closest {
             Some(c) if c.hit.t <= hit.t => self.ties.push(candidate),
             Some(c) => {
@@ -208,7 +209,7 @@ mod tests {
         let mut stats = RayStats::default();
         let mut s = Search::new(t_max, &mut stats);
         for &(order, t) in offers {
-            s.offer(|| order, || Retest::ByDistance, candidate(order, t));
+            s.offer(|_| order, || Retest::ByDistance, candidate(order, t));
         }
         s.result().map(|(h, _)| u64::from(h.primitive))
     }
@@ -247,7 +248,7 @@ mod tests {
             let mut s = Search::new(f32::INFINITY, &mut stats);
             for i in offers {
                 let p = [left, right][i as usize];
-                s.offer(|| u64::from(i), || Retest::Triangle(p, ray), kernel(p, i));
+                s.offer(|_| u64::from(i), || Retest::Triangle(p, ray), kernel(p, i));
             }
             assert_eq!(s.result().unwrap().0.primitive, brute, "offered {offers:?}");
         }
