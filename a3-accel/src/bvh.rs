@@ -67,7 +67,7 @@ use common::transform::Transform;
 
 use crate::aabb::{Aabb, SlabRay};
 use crate::build::{self, MAX_DEPTH};
-use crate::closest::{Retest, Search};
+use crate::closest::{Retest, Search, band};
 use crate::primitive::{PrimId, Primitive, Slot, shape_primitives};
 use crate::triangle4::{BlockLanes, BlockRay, TriangleBlock};
 use crate::wide::{ChildRef, Node8, WIDTH, WideRay, collapse};
@@ -265,9 +265,16 @@ struct LocalRay {
 }
 
 impl LocalRay {
+    /// `ray` with its wide form.
     #[inline(always)]
     fn new(ray: Ray) -> Self {
-        Self { ray, wide: WideRay::new(&SlabRay::new(&ray)), block: None, triangle: None }
+        Self::with_wide(ray, WideRay::new(&SlabRay::new(&ray)))
+    }
+
+    /// `ray` with the wide form already made of it (for a root test that came first).
+    #[inline(always)]
+    fn with_wide(ray: Ray, wide: WideRay) -> Self {
+        Self { ray, wide, block: None, triangle: None }
     }
 
     /// The block test's form of the ray, made if not done yet.
@@ -396,26 +403,12 @@ impl<'s> Bvh<'s> {
         }
     }
 
-    /// Runs the search for `ray` through the whole scene, starting with the
-    /// children of the top-level root. A closest-hit ray (a camera ray, a
-    /// reflection) may miss them all: it meets them here, before the thread's
-    /// stack is reached, and one that misses ends without paying for anything else
-    /// (61 % of the bunny's camera rays). An any-hit ray starts on a surface, inside
-    /// the root's box, and goes on: it meets them inside, in [`Bvh::traverse_top`],
-    /// where it does not pay for handing the result over.
+    /// Runs the search for `ray` (in world space) through the whole scene, from the
+    /// children of the top-level root: `met` where the caller has tested them
+    /// ([`Bvh::nearest_with_vertices`] does, for closest-hit rays), else they are
+    /// tested inside, in [`Bvh::traverse_top`].
     #[inline]
-    fn search<const ANY: bool>(&self, ray: &Ray, search: &mut Search<'_>) -> bool {
-        if self.top.is_empty() {
-            return false;
-        }
-        let mut local = LocalRay::new(*ray);
-        let met = match self.top.wide_root() {
-            Some(root) if !ANY => match RootMet::test(root, &local.wide, search) {
-                None => return false,
-                met => met,
-            },
-            _ => None,
-        };
+    fn search<const ANY: bool>(&self, mut local: LocalRay, met: Option<RootMet<'_>>, search: &mut Search<'_>) -> bool {
         STACK.with(|cell| match cell.try_borrow_mut() {
             Ok(mut stack) => self.traverse_top::<ANY>(&mut local, met, search, &mut stack),
             // Only if a search ran inside a search on this thread; never in practice.
@@ -427,7 +420,7 @@ impl<'s> Bvh<'s> {
     }
 
     /// [`Bvh::traverse`] of the top-level tree, with the root's children met first
-    /// (`met`, where [`Bvh::search`] has done it): the child to enter first goes on
+    /// (`met`, where [`Bvh::nearest_with_vertices`] has done it): the child to enter first goes on
     /// top of the others, to be popped first, and the traversal loop takes it from
     /// there, without the root's entry on the stack.
     #[inline(always)]
@@ -441,7 +434,7 @@ impl<'s> Bvh<'s> {
         let tree = &self.top;
         let met = match (met, tree.wide_root()) {
             (Some(met), _) => met,
-            (None, Some(root)) => match RootMet::test(root, &ray.wide, search) {
+            (None, Some(root)) => match RootMet::test(root, &ray.wide, search.cull_distance(), search.stats) {
                 Some(met) => met,
                 None => return false,
             },
@@ -724,12 +717,12 @@ struct RootMet<'t> {
 }
 
 impl<'t> RootMet<'t> {
-    /// The children of `root` that `ray` meets within the search's bound, or `None`
-    /// when it meets none (the root counts as a node visited either way).
+    /// The children of `root` that `ray` meets up to `t_max`, or `None` when it meets
+    /// none (the root counts in `stats` as a node visited either way).
     #[inline(always)]
-    fn test(root: &'t Node8, ray: &WideRay, search: &mut Search<'_>) -> Option<Self> {
-        search.stats.nodes_visited += 1;
-        let (met, t) = root.hit(ray, search.cull_distance());
+    fn test(root: &'t Node8, ray: &WideRay, t_max: f32, stats: &mut RayStats) -> Option<Self> {
+        stats.nodes_visited += 1;
+        let (met, t) = root.hit(ray, t_max);
         let mask = lanes_met(met);
         (mask != 0).then_some(Self { children: &root.children, mask, met, t })
     }
@@ -905,6 +898,11 @@ impl Bvh<'_> {
 
     /// [`Bvh::nearest`], with the vertices of a hit triangle as its leaf tested them.
     #[inline]
+    ///
+    /// A closest-hit ray (a camera ray, a reflection) may miss all the root's
+    /// children (61 % of the bunny's camera rays). It meets them first, before its
+    /// search and its stack are set up, on the registers its wide form was just
+    /// made in; one that misses them ends here, having stored nothing.
     fn nearest_with_vertices(
         &self,
         ray: &Ray,
@@ -914,8 +912,16 @@ impl Bvh<'_> {
         if !is_finite(ray, t_max) {
             return self.brute_force.nearest(ray, t_max, stats).map(|hit| (hit, None));
         }
+        if self.top.is_empty() {
+            return None;
+        }
+        let wide = WideRay::new(&SlabRay::new(ray));
+        let met = match self.top.wide_root() {
+            Some(root) => Some(RootMet::test(root, &wide, band(t_max), stats)?),
+            None => None,
+        };
         let mut search = Search::new(t_max, stats);
-        self.search::<false>(ray, &mut search);
+        self.search::<false>(LocalRay::with_wide(*ray, wide), met, &mut search);
         search.result()
     }
 }
@@ -930,8 +936,13 @@ impl Aggregate for Bvh<'_> {
         if !is_finite(ray, t_max) {
             return self.brute_force.occluded(ray, t_max, stats);
         }
+        if self.top.is_empty() {
+            return false;
+        }
+        // A shadow ray starts on a surface, inside the root's box, and goes on: it
+        // meets the root's children inside, where it pays nothing to hand them over.
         let mut search = Search::new(t_max, stats);
-        self.search::<true>(ray, &mut search)
+        self.search::<true>(LocalRay::new(*ray), None, &mut search)
     }
 }
 
