@@ -420,9 +420,9 @@ impl<'s> Bvh<'s> {
     }
 
     /// [`Bvh::traverse`] of the top-level tree, with the root's children met first
-    /// (`met`, where [`Bvh::nearest_with_vertices`] has done it): the child to enter first goes on
-    /// top of the others, to be popped first, and the traversal loop takes it from
-    /// there, without the root's entry on the stack.
+    /// (`met`, where [`Bvh::nearest_with_vertices`] has done it): the child to enter
+    /// first goes on top of the others, to be popped first, and the traversal loop
+    /// takes it from there, without the root's entry on the stack.
     #[inline(always)]
     fn traverse_top<const ANY: bool>(
         &self,
@@ -897,12 +897,12 @@ impl Bvh<'_> {
     }
 
     /// [`Bvh::nearest`], with the vertices of a hit triangle as its leaf tested them.
-    #[inline]
     ///
     /// A closest-hit ray (a camera ray, a reflection) may miss all the root's
     /// children (61 % of the bunny's camera rays). It meets them first, before its
     /// search and its stack are set up, on the registers its wide form was just
     /// made in; one that misses them ends here, having stored nothing.
+    #[inline]
     fn nearest_with_vertices(
         &self,
         ray: &Ray,

@@ -76,7 +76,7 @@ pub struct WideRay {
     inv_dir_far: [Vec4; 3],
     /// Whether each component of 1/d is negative (the box's `hi` plane is then met
     /// first), and the opposite (kept, not derived: deriving it in the traversal
-    /// loop cost 5–15 instructions a ray).
+    /// loop cost 12–19 instructions a ray on all but camera rays).
     negative: [bool; 3],
     positive: [bool; 3],
 }
