@@ -91,6 +91,10 @@ struct Measured {
     tests_per_ray: f64,
 }
 
+impl Measured {
+    const NONE: Self = Self { mrays: 0.0, hit_fraction: 0.0, nodes_per_ray: 0.0, tests_per_ray: 0.0 };
+}
+
 /// Nanoseconds this thread has spent on a CPU (Linux `schedstat`), if available:
 /// on a shared machine this is steadier than wall time, which counts the time other
 /// processes hold the core.
@@ -111,6 +115,10 @@ fn nearest_only() -> bool {
 
 fn one_pass() -> bool {
     std::env::var_os("ONE_PASS").is_some()
+}
+
+fn serve() -> bool {
+    std::env::var_os("SERVE").is_some()
 }
 
 /// Splits every triangle of `mesh` into four at its edge midpoints (positions only;
@@ -240,6 +248,99 @@ impl Obvhs {
                 .ray_traverse_miss(obvhs::ray::Ray::new(o, d, 0.0, t_max), |ray, id| self.triangles[id].intersect(ray)),
         }
     }
+}
+
+/// The tracers measured on the same rays: ours and, unless `PEERS=none`, obvhs.
+struct Tracers<'a> {
+    bvh: &'a Bvh<'a>,
+    peer: Option<&'a Obvhs>,
+}
+
+/// One round of a kind of ray: ours, then ours with a1's resolve (closest hits only),
+/// then obvhs (where it runs), one after the other.
+struct Round {
+    /// Ours (for several threads only `mrays` is measured).
+    ours: Measured,
+    resolved: Option<f64>,
+    theirs: Option<f64>,
+}
+
+impl Tracers<'_> {
+    /// The peers' work: the closest hit's t and triangle, or whether the ray is blocked.
+    fn ours(&self, r: &Ray, query: Query, s: &mut RayStats) -> bool {
+        match query {
+            Query::Closest => self.bvh.nearest(r, f32::INFINITY, s).is_some(),
+            Query::Any(t_max) => self.bvh.occluded(r, t_max, s),
+        }
+    }
+
+    /// The whole `Aggregate` call of a closest hit, with a1's resolve of the hit.
+    fn resolved(&self, r: &Ray, s: &mut RayStats) -> bool {
+        self.bvh.intersect(r, f32::INFINITY, s).is_some()
+    }
+
+    /// One round on `threads` threads: this thread's CPU time for one, rayon's pool
+    /// and wall time for more (`ONLY_OURS=1` / `ONLY_PEER=1` leave one side out).
+    fn round(&self, rays: &[Ray], query: Query, threads: usize, seconds: f64) -> Round {
+        let ours_too = std::env::var_os("ONLY_PEER").is_none();
+        let ours = if ours_too { timed(rays, threads, seconds, |r, s| self.ours(r, query, s)) } else { Measured::NONE };
+        let resolved = (ours_too && query == Query::Closest)
+            .then(|| timed(rays, threads, seconds, |r, s| self.resolved(r, s)).mrays);
+        let peer = self.peer.filter(|_| std::env::var_os("ONLY_OURS").is_none());
+        let theirs = peer.map(|p| timed(rays, threads, seconds, |r, _| p.trace(r, query)).mrays);
+        Round { ours, resolved, theirs }
+    }
+
+    /// `SERVE=1`: measures one round whenever a line `kind threads` arrives on stdin,
+    /// and answers with its `RESULT` lines (on one thread also `HIT kind fraction`)
+    /// and a line `END`, until stdin closes. So a
+    /// driver (`tests/benches/peers.py`) can alternate our rounds with Embree's a
+    /// second apart: this machine's speed changes by up to a third from one few-second
+    /// phase to the next, and only measurements that close together compare.
+    fn serve(&self, kinds: &[(&str, &[Ray], Query, &str)], seconds: f64) -> Result<(), String> {
+        use std::io::{BufRead, Write};
+        println!("READY");
+        let mut out = std::io::stdout().lock();
+        for line in std::io::stdin().lock().lines() {
+            let line = line.map_err(|e| e.to_string())?;
+            let mut words = line.split_whitespace();
+            let (Some(kind), Some(threads)) = (words.next(), words.next().and_then(|t| t.parse::<usize>().ok())) else {
+                return Err(format!("SERVE: expected `kind threads`, got {line:?}"));
+            };
+            let Some(&(_, rays, query, _)) = kinds.iter().find(|k| k.0 == kind) else {
+                return Err(format!("SERVE: unknown kind {kind:?}"));
+            };
+            let threads = threads.clamp(1, rayon::current_num_threads());
+            let r = self.round(rays, query, threads, seconds);
+            let mut say = |tracer: &str, mrays: f64| writeln!(out, "RESULT {kind} {tracer} {threads} {mrays:.3}");
+            say("ours", r.ours.mrays).map_err(|e| e.to_string())?;
+            for (tracer, m) in [("ours+resolve", r.resolved), ("obvhs", r.theirs)] {
+                if let Some(m) = m {
+                    say(tracer, m).map_err(|e| e.to_string())?;
+                }
+            }
+            if threads == 1 {
+                writeln!(out, "HIT {kind} {:.4}", r.ours.hit_fraction).map_err(|e| e.to_string())?;
+            }
+            writeln!(out, "END").and_then(|()| out.flush()).map_err(|e| e.to_string())?;
+        }
+        Ok(())
+    }
+}
+
+/// [`measure`] on one thread, [`measure_parallel`] on more (only the rate).
+fn timed(rays: &[Ray], threads: usize, seconds: f64, f: impl Fn(&Ray, &mut RayStats) -> bool + Sync) -> Measured {
+    if threads == 1 {
+        measure(rays, seconds, f)
+    } else {
+        Measured { mrays: measure_parallel(rays, seconds, f), ..Measured::NONE }
+    }
+}
+
+/// The median of the rounds' values that exist.
+fn median_of(rounds: &[Round], value: impl Fn(&Round) -> Option<f64>) -> Option<f64> {
+    let v: Vec<f64> = rounds.iter().filter_map(value).collect();
+    (!v.is_empty()).then(|| median(v))
 }
 
 /// Writes `values` as little-endian f32 to `path`.
@@ -396,41 +497,36 @@ fn main() -> Result<(), String> {
             println!("one pass of Bvh::nearest (NEAREST=1) for closest hits");
         }
         let n_threads = rayon::current_num_threads();
+        let tracers = Tracers { bvh: &bvh, peer: peer.as_ref() };
+        if serve() {
+            return tracers.serve(&kinds, seconds);
+        }
         for (kind, rays, query, hit_word) in kinds {
             if !wanted(kind) {
                 continue;
             }
-            // The peers' work: the closest hit's t and triangle, or whether the ray is blocked.
-            let ours = |r: &Ray, s: &mut RayStats| match query {
-                Query::Closest => bvh.nearest(r, f32::INFINITY, s).is_some(),
-                Query::Any(t_max) => bvh.occluded(r, t_max, s),
-            };
-            // The whole `Aggregate` call of a closest hit, with a1's resolve of the hit.
-            let resolved = |r: &Ray, s: &mut RayStats| bvh.intersect(r, f32::INFINITY, s).is_some();
-            // A closest hit's one pass (callgrind) counts the whole call, as it always
-            // has, or `nearest` with NEAREST=1; timed rounds measure both.
-            let is_closest = matches!(query, Query::Closest);
-            let one_pass_whole = is_closest && one_pass() && !nearest_only();
-            let also_resolved = is_closest && !one_pass();
-            let theirs = |r: &Ray, _: &mut RayStats| peer.as_ref().is_some_and(|p| p.trace(r, query));
-            let (mut a, mut b, mut c, mut first) = (Vec::new(), Vec::new(), Vec::new(), None);
-            for _ in 0..if one_pass() { 1 } else { rounds } {
+            if one_pass() {
+                // A closest hit's one pass (callgrind) counts the whole call, as it always
+                // has, or `nearest` with NEAREST=1.
+                // Each tracer once, as a round would (callgrind collects all of `measure`:
+                // the scripts leave the other tracer out).
+                let mut m = Measured::NONE;
                 if std::env::var_os("ONLY_PEER").is_none() {
-                    let m =
-                        if one_pass_whole { measure(rays, seconds, resolved) } else { measure(rays, seconds, ours) };
-                    first.get_or_insert(m);
-                    a.push(m.mrays);
-                    if also_resolved {
-                        c.push(measure(rays, seconds, resolved).mrays);
-                    }
+                    m = if query == Query::Closest && !nearest_only() {
+                        measure(rays, 0.0, |r, s| tracers.resolved(r, s))
+                    } else {
+                        measure(rays, 0.0, |r, s| tracers.ours(r, query, s))
+                    };
                 }
-                if peer.is_some() && std::env::var_os("ONLY_OURS").is_none() {
-                    b.push(measure(rays, seconds, theirs).mrays);
+                if let Some(p) = tracers.peer.filter(|_| std::env::var_os("ONLY_OURS").is_none()) {
+                    measure(rays, 0.0, |r, _| p.trace(r, query));
                 }
+                println!("  {kind:<10} one pass ({:4.1}% {hit_word}; {} rays)", 100.0 * m.hit_fraction, rays.len());
+                continue;
             }
-            let m = first.unwrap_or(Measured { mrays: 0.0, hit_fraction: 0.0, nodes_per_ray: 0.0, tests_per_ray: 0.0 });
-            let peer_ran = !b.is_empty();
-            let (ours_1, theirs_1) = (median(a), median(b));
+            let one: Vec<Round> = (0..rounds).map(|_| tracers.round(rays, query, 1, seconds)).collect();
+            let m = one[0].ours;
+            let ours_1 = median(one.iter().map(|r| r.ours.mrays).collect());
             println!(
                 "  {kind:<10} {ours_1:6.2} Mrays/s  ({:4.1}% {hit_word}; {:5.1} nodes, {:5.1} primitive tests per ray; {} rays)",
                 100.0 * m.hit_fraction,
@@ -439,34 +535,23 @@ fn main() -> Result<(), String> {
                 rays.len(),
             );
             println!("RESULT {kind} ours 1 {ours_1:.3}");
-            if !c.is_empty() {
-                let resolved_1 = median(c);
+            if let Some(resolved_1) = median_of(&one, |r| r.resolved) {
                 println!("  {:<10} {resolved_1:6.2} Mrays/s with a1's resolve of the hit", "");
                 println!("RESULT {kind} ours+resolve 1 {resolved_1:.3}");
             }
-            if peer_ran {
+            if let Some(theirs_1) = median_of(&one, |r| r.theirs) {
                 println!("  {:<10} {theirs_1:6.2} Mrays/s obvhs (ours / obvhs {:.2})", "", ours_1 / theirs_1);
                 println!("RESULT {kind} obvhs 1 {theirs_1:.3}");
             }
             if threads {
-                let (mut a, mut b, mut c) = (Vec::new(), Vec::new(), Vec::new());
-                for _ in 0..rounds {
-                    a.push(measure_parallel(rays, seconds, ours));
-                    if also_resolved {
-                        c.push(measure_parallel(rays, seconds, resolved));
-                    }
-                    if peer.is_some() {
-                        b.push(measure_parallel(rays, seconds, theirs));
-                    }
-                }
-                let (ours_n, theirs_n) = (median(a), median(b));
-                if !c.is_empty() {
-                    println!("RESULT {kind} ours+resolve {n_threads} {:.3}", median(c));
+                let all: Vec<Round> = (0..rounds).map(|_| tracers.round(rays, query, n_threads, seconds)).collect();
+                let ours_n = median(all.iter().map(|r| r.ours.mrays).collect());
+                if let Some(resolved_n) = median_of(&all, |r| r.resolved) {
+                    println!("RESULT {kind} ours+resolve {n_threads} {resolved_n:.3}");
                 }
                 print!("  {:<10} {ours_n:6.2} Mrays/s on {n_threads} threads ({:.2}×)", "", ours_n / ours_1);
-                if peer.is_some() {
-                    print!("; obvhs {theirs_n:6.2} (ours / obvhs {:.2})", ours_n / theirs_n);
-                    println!();
+                if let Some(theirs_n) = median_of(&all, |r| r.theirs) {
+                    println!("; obvhs {theirs_n:6.2} (ours / obvhs {:.2})", ours_n / theirs_n);
                     println!("RESULT {kind} obvhs {n_threads} {theirs_n:.3}");
                 } else {
                     println!();
