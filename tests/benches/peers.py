@@ -13,12 +13,14 @@ mostly the ratio of two phases. So the Rust benchmark runs as a server (`SERVE=1
 it builds its BVH and obvhs's once, writes the rays, and measures one round of a kind
 whenever asked), and this driver asks it for a round of ours and obvhs, then traces
 the same rays with Embree in this process, then again in the other order, `ROUNDS`
-times (default 5) for each kind and thread count. Each ratio is taken within a round
+times (default 3) for each kind and thread count; and all of it `LAUNCHES` times
+(default 2), every process started anew, because a process's speed also depends, by
+a few per cent for its whole life, on where its memory landed. Each ratio is taken within a round
 (ours against the Embree round next to it, ours against the obvhs round the server
 measured right after), and the table gives the median of those paired ratios with
 their range, beside the median rates.
 
-Environment: ROUNDS=5 RAYS=200000 MEASURE_SECONDS=0.5 MESHES="0 2" (times the bunny
+Environment: ROUNDS=3 LAUNCHES=2 RAYS=200000 MEASURE_SECONDS=0.5 MESHES="0 2" (times the bunny
 is subdivided) ONLY=kind,kind. Where embreex cannot be imported the table has ours and
 obvhs only. Every measurement goes to workdir/results.txt as
 `RESULT mesh kind tracer threads Mrays/s round`.
@@ -78,7 +80,8 @@ def main():
     except ImportError as e:  # no embreex or numpy in this interpreter
         embree_trace = None
         print(f"peers.py: Embree is left out ({e})", file=sys.stderr)
-    rounds = int(os.environ.get("ROUNDS", "5"))
+    rounds = int(os.environ.get("ROUNDS", "3"))
+    launches = int(os.environ.get("LAUNCHES", "2"))
     seconds = float(os.environ.get("MEASURE_SECONDS", "0.5"))
     meshes = os.environ.get("MESHES", "0 2").split()
     kinds = [k for k in os.environ.get("ONLY", ",".join(KINDS)).split(",") if k in KINDS]
@@ -87,38 +90,44 @@ def main():
     rows = []  # (mesh, kind, tracer, threads, mrays, round)
     for sub in meshes:
         rays_dir = f"{workdir}/rays-sub{sub}"
-        server = Server(binary, sub, rays_dir, env)
-        scene, procs = None, {}
-        if embree_trace:
-            scene = embree_trace.load_scene(rays_dir)
-            embree_trace.trace(scene, "primary", *(a[:1] for a in embree_trace.load_rays(rays_dir, "primary")))
-            procs = {n: embree_trace.Processes(rays_dir, kinds, n) for n in THREADS if n > 1}
-        for kind in kinds:
-            rays = embree_trace.load_rays(rays_dir, kind) if scene else None
-            hit_word = "blocked" if kind.startswith("shadow") else "hit"
-            for n in THREADS:
-                for r in range(rounds):
-                    # Ours first in even rounds, Embree first in odd ones.
-                    for side in ("ours", "embree") if r % 2 == 0 else ("embree", "ours"):
-                        if side == "ours":
-                            rates, hits = server.round(kind, n)
-                            rows += [(sub, kind, tracer, n, x, r) for tracer, x in rates.items()]
-                            if hits is not None and r == 0:
-                                print(f"  {kind:<10} ours {100 * hits:4.1f}% {hit_word}", file=sys.stderr)
-                        elif scene is not None:
-                            if n == 1:
-                                x, hits = embree_trace.timed(scene, kind, rays, seconds)
-                                if r == 0:
-                                    print(f"  {kind:<10} Embree {100 * hits:4.1f}% {hit_word}", file=sys.stderr)
-                            else:
-                                x = procs[n].run(kind, seconds)
-                            rows.append((sub, kind, "embree", n, x, r))
-                done = [f"{t} {x:.2f}" for (s, k, t, m, x, q) in rows if (s, k, m, q) == (sub, kind, n, 0)]
-                print(f"mesh {sub}, {kind}, {n} thread(s), round 1: " + ", ".join(done), file=sys.stderr)
-        # Embree's processes first: forked after the server started, they hold its stdin too.
-        for p in procs.values():
-            p.close()
-        server.close()
+        for launch in range(launches):
+            # Every tracer's process (and Embree's scene) anew in each launch: where a
+            # process's memory lands changes its speed by a few per cent for its life.
+            server = Server(binary, sub, rays_dir, env)
+            scene, procs = None, {}
+            if embree_trace:
+                scene = embree_trace.load_scene(rays_dir)
+                embree_trace.trace(scene, "primary", *(a[:1] for a in embree_trace.load_rays(rays_dir, "primary")))
+                procs = {n: embree_trace.Processes(rays_dir, kinds, n) for n in THREADS if n > 1}
+            for kind in kinds:
+                rays = embree_trace.load_rays(rays_dir, kind) if scene else None
+                hit_word = "blocked" if kind.startswith("shadow") else "hit"
+                for n in THREADS:
+                    for q in range(rounds):
+                        r = launch * rounds + q
+                        # Ours first in even rounds, Embree first in odd ones.
+                        for side in ("ours", "embree") if r % 2 == 0 else ("embree", "ours"):
+                            if side == "ours":
+                                rates, hits = server.round(kind, n)
+                                rows += [(sub, kind, tracer, n, x, r) for tracer, x in rates.items()]
+                                if hits is not None and r == 0:
+                                    print(f"  {kind:<10} ours {100 * hits:4.1f}% {hit_word}", file=sys.stderr)
+                            elif scene is not None:
+                                if n == 1:
+                                    x, hits = embree_trace.timed(scene, kind, rays, seconds)
+                                    if r == 0:
+                                        print(f"  {kind:<10} Embree {100 * hits:4.1f}% {hit_word}", file=sys.stderr)
+                                else:
+                                    x = procs[n].run(kind, seconds)
+                                rows.append((sub, kind, "embree", n, x, r))
+                    first = launch * rounds
+                    done = [f"{t} {x:.2f}" for (s, k, t, m, x, q) in rows if (s, k, m, q) == (sub, kind, n, first)]
+                    print(f"mesh {sub}, launch {launch + 1}, {kind}, {n} thread(s): " + ", ".join(done), file=sys.stderr)
+            # Embree's processes first: forked after the server started, they hold its stdin too.
+            for p in procs.values():
+                p.close()
+            server.close()
+            del scene
     with open(f"{workdir}/results.txt", "w") as log:
         for row in rows:
             print("RESULT " + " ".join(str(x) for x in row), file=log)

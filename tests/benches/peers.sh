@@ -3,7 +3,7 @@
 # (69,451 triangles) and the bunny subdivided twice (1,111,216), every ray kind of
 # a3-accel's throughput example, 1 and 2 threads. Run from the workspace root:
 #
-#   bash tests/benches/peers.sh            # ROUNDS=5 RAYS=200000 MEASURE_SECONDS=0.5 MESHES="0 2"
+#   bash tests/benches/peers.sh            # ROUNDS=3 LAUNCHES=2 RAYS=200000 MEASURE_SECONDS=0.5 MESHES="0 2"
 #
 # It makes a virtual environment under $CARGO_TARGET_DIR/bench-venv/embree and
 # installs embreex (which bundles Embree 4) and numpy from PyPI into it; where that
@@ -20,7 +20,7 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 target=${CARGO_TARGET_DIR:-target}
 # (not SECONDS: bash counts the seconds since it started in that variable)
-export ROUNDS=${ROUNDS:-5} RAYS=${RAYS:-200000} MEASURE_SECONDS=${MEASURE_SECONDS:-0.5} MESHES=${MESHES:-0 2}
+export ROUNDS=${ROUNDS:-3} LAUNCHES=${LAUNCHES:-2} RAYS=${RAYS:-200000} MEASURE_SECONDS=${MEASURE_SECONDS:-0.5} MESHES=${MESHES:-0 2}
 venv=$target/bench-venv/embree
 embree=yes
 if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c 'import embreex, numpy' 2>/dev/null; then
