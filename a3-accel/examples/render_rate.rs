@@ -17,11 +17,11 @@
 //!   `--aov depth` and with `--aov depth,normal,id` recorded,
 //!
 //! interleaved (the three renders take turns to go first), `ROUNDS` rounds (default
-//! 5); the medians and the ratios (the render's
-//! primary-ray rate over the traversal's) are printed. `ONLY=traversal|camera|render|depth|aovs`
-//! runs one of them (for a profiler). Wall time: on a shared machine
-//! run it when the machine is quiet, and read the ratios, which one sitting keeps
-//! comparable.
+//! 5). It prints the median times, and the ratios (the render's primary-ray rate over
+//! the traversal's, an AOV render's time over the plain render's) as the median and
+//! range of the ratios *within* each round: a round takes about a second, and this
+//! machine's speed changes by up to a third from one phase of a few seconds to the
+//! next. `ONLY=traversal|camera|render|depth|aovs` runs one of them (for a profiler).
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -30,6 +30,13 @@ use a3_accel::BvhOptions;
 use common::aov::AovSet;
 use common::render::{Aggregate, RenderOptions};
 use common::stats::RayStats;
+
+/// The median and the range of `f(a, b)` over the rounds, `a` and `b` of the same round.
+fn paired(a: &[f64], b: &[f64], f: impl Fn(f64, f64) -> f64) -> String {
+    let v: Vec<f64> = a.iter().zip(b).map(|(&a, &b)| f(a, b)).collect();
+    let (lo, hi) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| (l.min(x), h.max(x)));
+    format!("{:.3} ({lo:.3} to {hi:.3})", median(v))
+}
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -104,24 +111,32 @@ fn main() -> Result<(), String> {
         return Ok(());
     }
     let n = rays.len() as f64;
-    let (t, c, r) = (median(traversal), median(with_camera), median(render));
-    let (d, a) = (median(render_depth), median(render_aovs));
+    let (t, c, r) = (median(traversal.clone()), median(with_camera.clone()), median(render.clone()));
+    let (d, a) = (median(render_depth.clone()), median(render_aovs.clone()));
     println!(
         "{}: {size}×{size}, {} of {} rays hit, one thread, medians of {rounds} rounds",
         path.display(),
         hits,
         rays.len()
     );
+    println!("(ratios: the median, and the range, of the ratios within each round: this machine's speed");
+    println!(" changes by up to a third from one phase of a few seconds to the next, and a round takes one)");
     println!("traversal alone      {:.3} s  {:.2} Mrays/s", t, n / t / 1e6);
-    println!("traversal + camera   {:.3} s  {:.2} Mrays/s  {:.3}× the traversal's rate", c, n / c / 1e6, t / c);
-    println!("render               {:.3} s  {:.2} Mrays/s  {:.3}× the traversal's rate", r, n / r / 1e6, t / r);
-    for (aovs, s) in [("depth", d), ("depth,normal,id", a)] {
+    let rate = |times: &[f64]| paired(&traversal, times, |t, x| t / x);
+    println!(
+        "traversal + camera   {:.3} s  {:.2} Mrays/s  {} × the traversal's rate",
+        c,
+        n / c / 1e6,
+        rate(&with_camera)
+    );
+    println!("render               {:.3} s  {:.2} Mrays/s  {} × the traversal's rate", r, n / r / 1e6, rate(&render));
+    for (aovs, s, times) in [("depth", d, &render_depth), ("depth,normal,id", a, &render_aovs)] {
         println!(
-            "render --aov {aovs}  {:.3} s  {:.2} Mrays/s  {:.3}× the traversal's rate, {:+.1} % time against the render",
+            "render --aov {aovs}  {:.3} s  {:.2} Mrays/s  {} × the traversal's rate, {} % time against the render",
             s,
             n / s / 1e6,
-            t / s,
-            (s / r - 1.0) * 100.0
+            rate(times),
+            paired(&render, times, |r, x| (x / r - 1.0) * 100.0),
         );
     }
     Ok(())

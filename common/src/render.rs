@@ -79,30 +79,39 @@ pub trait SampleTracer: Sync {
     /// The colour arriving along `sample`'s camera ray, and the ray's first hit.
     fn trace_sample(&self, sample: CameraSample, stats: &mut RayStats) -> (Rgb, FirstHit);
 
-    /// The samples through the centres of pixels `j`, …, `j + 3` of row `k`
-    /// ([`CameraSample::at`]), traced in order, each result handed on as
-    /// `done(i, colour, hit, stats)` once it is known (`stats` then includes pixel
-    /// `j + i`). By default four [`SampleTracer::trace_sample`] calls; a pinhole
-    /// [`Pipeline`] makes the four rays at once ([`Camera::centre_rays4`]).
+    /// The samples through the centres of pixels `j`, …, `j + count − 1` of row `k`
+    /// ([`CameraSample::at`]; `count` ≤ [`CENTRE_BATCH`]), traced in order, each result
+    /// handed on as `done(i, colour, hit, stats)` once it is known (`stats` then
+    /// includes pixel `j + i`). By default one [`SampleTracer::trace_sample`] call
+    /// each; a pinhole [`Pipeline`] makes all the rays first, four at a time
+    /// ([`Camera::centre_rays4`]), then traces them.
     #[inline(always)]
-    fn trace_centres4<F>(&self, j: u32, k: u32, stats: &mut RayStats, done: F)
+    fn trace_centres<F>(&self, j: u32, k: u32, count: usize, stats: &mut RayStats, done: F)
     where
         F: FnMut(usize, Rgb, FirstHit, &RayStats),
     {
-        trace_centres_one_by_one(self, j, k, stats, done);
+        trace_centres_one_by_one(self, j, k, count, stats, done);
     }
 }
 
-/// [`SampleTracer::trace_centres4`] as four [`SampleTracer::trace_sample`] calls.
+/// Pixels whose camera rays [`SampleTracer::trace_centres`] makes before it traces
+/// them. Made just before each was traced, a ray's square root and division started
+/// only when the traversal before it had ended (its last branch, often mispredicted,
+/// discards the work begun after it): on the bunny at 1024² the render's camera rays
+/// took 0.138 s to trace against 0.107 s for the same rays made beforehand. Made a batch
+/// ahead, the rays are loads when the traversal needs them (docs/speed.md, ninth round).
+pub const CENTRE_BATCH: usize = 32;
+
+/// [`SampleTracer::trace_centres`] as [`SampleTracer::trace_sample`] calls.
 #[inline(always)]
-fn trace_centres_one_by_one<T, F>(tracer: &T, j: u32, k: u32, stats: &mut RayStats, mut done: F)
+fn trace_centres_one_by_one<T, F>(tracer: &T, j: u32, k: u32, count: usize, stats: &mut RayStats, mut done: F)
 where
     T: SampleTracer + ?Sized,
     F: FnMut(usize, Rgb, FirstHit, &RayStats),
 {
-    for i in 0..4 {
-        let (c, hit) = tracer.trace_sample(CameraSample::at((j + i) as f32, k as f32), stats);
-        done(i as usize, c, hit, stats);
+    for i in 0..count {
+        let (c, hit) = tracer.trace_sample(CameraSample::at((j + i as u32) as f32, k as f32), stats);
+        done(i, c, hit, stats);
     }
 }
 
@@ -342,8 +351,8 @@ pub trait PixelSampler: Sync {
     fn sample_pixel<F: FnMut(CameraSample) -> Rgb>(&self, j: u32, k: u32, trace: F) -> Rgb;
 
     /// True when pixel (`j`, `k`) is the one sample `CameraSample::at(j, k)`, as
-    /// [`PixelCenter`]'s pixels are: the frame loop then traces a row four pixels at
-    /// a time ([`SampleTracer::trace_centres4`]) instead of asking `sample_pixel`.
+    /// [`PixelCenter`]'s pixels are: the frame loop then traces a row a batch of pixels
+    /// at a time ([`SampleTracer::trace_centres`]) instead of asking `sample_pixel`.
     const PIXEL_CENTRES: bool = false;
 }
 
@@ -392,7 +401,7 @@ impl<P: PixelSampler> ImageSampler for P {
 /// [`NearestSample`] so far; with `record.counts`, each pixel's rays and work are
 /// counted. What is not recorded costs a predictable branch a sample (one loop for
 /// every case keeps `trace` inlined into it). Samplers of [`PixelSampler::PIXEL_CENTRES`]
-/// have their rows traced four pixels at a time, in a loop of their own for renders
+/// have their rows traced a batch of pixels at a time, in a loop of their own for renders
 /// with and without the hits ([`trace_centre_row`]).
 fn sample_rows<P: PixelSampler, T: SampleTracer>(
     sampler: &P,
@@ -460,8 +469,8 @@ fn sample_rows<P: PixelSampler, T: SampleTracer>(
     SampledImage { image, stats, counts }
 }
 
-/// Row `k` of a sampler of [`PixelSampler::PIXEL_CENTRES`], from column `x0`: four
-/// pixels at a time ([`SampleTracer::trace_centres4`]), each pixel its one sample, the
+/// Row `k` of a sampler of [`PixelSampler::PIXEL_CENTRES`], from column `x0`:
+/// [`CENTRE_BATCH`] pixels at a time ([`SampleTracer::trace_centres`]), each pixel its one sample, the
 /// nearest its centre by construction. `HITS`: whether the primary hits go to
 /// `hit_row` (a constant, so that a render that records none does not even make them).
 #[inline(always)]
@@ -482,15 +491,9 @@ fn trace_centre_row<const HITS: bool, T: SampleTracer>(
         }
         count_pixel(dj, stats);
     };
-    let quads = width / 4 * 4;
-    for dj in (0..quads).step_by(4) {
-        let j = x0 + dj as u32;
-        trace.trace_centres4(j, k, stats, |i, c, hit, stats| pixel_done(dj + i, c, hit, stats));
-    }
-    for dj in quads..width {
-        let j = x0 + dj as u32;
-        let (c, hit) = trace.trace_sample(CameraSample::at(j as f32, k as f32), stats);
-        pixel_done(dj, c, hit, stats);
+    for dj in (0..width).step_by(CENTRE_BATCH) {
+        let count = CENTRE_BATCH.min(width - dj);
+        trace.trace_centres(x0 + dj as u32, k, count, stats, |i, c, hit, stats| pixel_done(dj + i, c, hit, stats));
     }
 }
 
@@ -672,14 +675,20 @@ impl<A: Aggregate, S: ImageSampler, I: Integrator<A>> SampleTracer for Pipeline<
     }
 
     #[inline(always)]
-    fn trace_centres4<F>(&self, j: u32, k: u32, stats: &mut RayStats, mut done: F)
+    fn trace_centres<F>(&self, j: u32, k: u32, count: usize, stats: &mut RayStats, mut done: F)
     where
         F: FnMut(usize, Rgb, FirstHit, &RayStats),
     {
-        let Some(rays) = self.camera.centre_rays4(j, k) else {
-            return trace_centres_one_by_one(self, j, k, stats, done);
-        };
-        for (i, ray) in rays.iter().enumerate() {
+        let count = count.min(CENTRE_BATCH);
+        let mut rays = [Ray::new(crate::math::Vec3::ZERO, crate::math::Vec3::ZERO); CENTRE_BATCH];
+        for (q, quad) in rays.chunks_exact_mut(4).enumerate().take(count.div_ceil(4)) {
+            // (Past the row's end the last quad's rays are made and not traced.)
+            let Some(four) = self.camera.centre_rays4(j + 4 * q as u32, k) else {
+                return trace_centres_one_by_one(self, j, k, count, stats, done); // a thin lens
+            };
+            quad.copy_from_slice(&four);
+        }
+        for (i, ray) in rays[..count].iter().enumerate() {
             let (c, hit) = self.trace_camera_ray(ray, stats);
             done(i, c, hit, stats);
         }

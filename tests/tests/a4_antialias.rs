@@ -480,14 +480,16 @@ fn the_adaptive_grid_counts_against_the_memory_limit() {
     assert!(err.contains("for the AOV recorder (16 MB in all)"), "{err}");
 }
 
-/// The frame loop traces pixel centres four at a time (`PixelSampler::PIXEL_CENTRES`,
-/// `Camera::centre_rays4`) and the rest of a row one by one. Against the same centre
-/// samples asked for one pixel at a time, through `sample_pixel`: the same image,
-/// statistics and AOVs (counts of the glass's secondary rays included), bit for bit,
-/// for every remainder of the width by 4, for regions that start inside a group of
-/// four, and with a thin lens (whose centre rays are traced one by one).
+/// The frame loop traces pixel centres a batch at a time (`PixelSampler::PIXEL_CENTRES`,
+/// `SampleTracer::trace_centres`: `CENTRE_BATCH` rays made first, four at a time by
+/// `Camera::centre_rays4`, then traced). Against the same centre samples asked for one
+/// pixel at a time, through `sample_pixel`: the same image, statistics and AOVs
+/// (counts of the glass's secondary rays included), bit for bit, for every remainder
+/// of the width by 4, for rows of one batch, of more than one and of a part of one,
+/// for regions that start inside a group of four, and with a thin lens (whose centre
+/// rays are traced one by one).
 #[test]
-fn centre_pixels_traced_four_at_a_time_are_traced_one_at_a_time() {
+fn centre_pixels_traced_a_batch_at_a_time_are_traced_one_at_a_time() {
     struct OneByOne;
     impl PixelSampler for OneByOne {
         fn sample_pixel<F: FnMut(CameraSample) -> Rgb>(&self, j: u32, k: u32, mut trace: F) -> Rgb {
@@ -502,7 +504,10 @@ fn centre_pixels_traced_four_at_a_time_are_traced_one_at_a_time() {
     };
     let aovs = AovSet::parse("depth,normal,id,density,cost,tree").unwrap();
     let lens = common::camera::ThinLens { aperture: 0.05, focus_distance: 3.0 };
-    for (w, region) in [(8, None), (9, None), (10, None), (11, None), (23, Some((3, 2, 18, 7)))] {
+    let batch = common::render::CENTRE_BATCH as u32;
+    let rows = [(8, None), (9, None), (10, None), (11, None), (23, Some((3, 2, 18, 7)))];
+    let batches = [(batch, None), (2 * batch + 5, None), (2 * batch + 7, Some((batch - 3, 1, 2 * batch + 6, 8)))];
+    for (w, region) in rows.into_iter().chain(batches) {
         let scene = load_at(&project_scene("a6-course.toml"), w, 9);
         let scene = a2_shading::prepare(&scene, 1);
         let region = region.map(|(x0, y0, x1, y1)| common::render::Region { x0, y0, x1, y1 });
