@@ -52,7 +52,8 @@
 //! `tests/benches/traversal_callgrind.sh`; closest hits through the whole call, or
 //! `Bvh::nearest` with `NEAREST=1`), `ONLY=primary,close-up,random,shadow,shadow-rnd`
 //! (any of them), `THREADS=0` to skip the
-//! all-thread runs.
+//! all-thread runs, `SERVE=1` to build and write the rays and then measure one round
+//! whenever asked on stdin (`Tracers::serve`; `tests/benches/peers.py` and `ab.py`).
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -293,8 +294,8 @@ impl Tracers<'_> {
 
     /// `SERVE=1`: measures one round whenever a line `kind threads` arrives on stdin,
     /// and answers with its `RESULT` lines (on one thread also `HIT kind fraction`)
-    /// and a line `END`, until stdin closes. So a
-    /// driver (`tests/benches/peers.py`) can alternate our rounds with Embree's a
+    /// and a line `END`, until stdin closes. So a driver (`tests/benches/peers.py`,
+    /// `ab.py`) can alternate our rounds with Embree's, or with another build's, a
     /// second apart: this machine's speed changes by up to a third from one few-second
     /// phase to the next, and only measurements that close together compare.
     fn serve(&self, kinds: &[(&str, &[Ray], Query, &str)], seconds: f64) -> Result<(), String> {
@@ -506,10 +507,9 @@ fn main() -> Result<(), String> {
                 continue;
             }
             if one_pass() {
-                // A closest hit's one pass (callgrind) counts the whole call, as it always
+                // Each tracer once (callgrind collects all of `measure`: the scripts leave
+                // the other tracer out). A closest hit counts the whole call, as it always
                 // has, or `nearest` with NEAREST=1.
-                // Each tracer once, as a round would (callgrind collects all of `measure`:
-                // the scripts leave the other tracer out).
                 let mut m = Measured::NONE;
                 if std::env::var_os("ONLY_PEER").is_none() {
                     m = if query == Query::Closest && !nearest_only() {

@@ -125,5 +125,6 @@ def main():
             print(f"  {'':<10} {total:6.2f} Mrays/s on {n} processes")
             print(f"RESULT {kind} embree {n} {total:.3f}")
 
+
 if __name__ == "__main__":
     main()
