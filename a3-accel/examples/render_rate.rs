@@ -31,14 +31,16 @@ use common::aov::AovSet;
 use common::render::{Aggregate, RenderOptions};
 use common::stats::RayStats;
 
-/// The median and the range of `f(a, b)` over the rounds, `a` and `b` of the same round.
-fn paired(a: &[f64], b: &[f64], f: impl Fn(f64, f64) -> f64) -> String {
+/// The median and the range of `f(a, b)` over the rounds, `a` and `b` of the same
+/// round, with `digits` decimals.
+fn paired(a: &[f64], b: &[f64], digits: usize, f: impl Fn(f64, f64) -> f64) -> String {
     let v: Vec<f64> = a.iter().zip(b).map(|(&a, &b)| f(a, b)).collect();
     let (lo, hi) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| (l.min(x), h.max(x)));
-    format!("{:.3} ({lo:.3} to {hi:.3})", median(v))
+    format!("{:.digits$} ({lo:.digits$} to {hi:.digits$})", median(&v))
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
+fn median(v: &[f64]) -> f64 {
+    let mut v = v.to_vec();
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
 }
@@ -107,12 +109,12 @@ fn main() -> Result<(), String> {
     }
     if !only.is_empty() {
         let times = [traversal, with_camera, render, render_depth, render_aovs].concat();
-        println!("{only}: {:.3} s, median of {rounds} rounds", median(times));
+        println!("{only}: {:.3} s, median of {rounds} rounds", median(&times));
         return Ok(());
     }
     let n = rays.len() as f64;
-    let (t, c, r) = (median(traversal.clone()), median(with_camera.clone()), median(render.clone()));
-    let (d, a) = (median(render_depth.clone()), median(render_aovs.clone()));
+    let (t, c, r) = (median(&traversal), median(&with_camera), median(&render));
+    let (d, a) = (median(&render_depth), median(&render_aovs));
     println!(
         "{}: {size}×{size}, {} of {} rays hit, one thread, medians of {rounds} rounds",
         path.display(),
@@ -122,7 +124,7 @@ fn main() -> Result<(), String> {
     println!("(ratios: the median, and the range, of the ratios within each round: this machine's speed");
     println!(" changes by up to a third from one phase of a few seconds to the next, and a round takes one)");
     println!("traversal alone      {:.3} s  {:.2} Mrays/s", t, n / t / 1e6);
-    let rate = |times: &[f64]| paired(&traversal, times, |t, x| t / x);
+    let rate = |times: &[f64]| paired(&traversal, times, 3, |t, x| t / x);
     println!(
         "traversal + camera   {:.3} s  {:.2} Mrays/s  {} × the traversal's rate",
         c,
@@ -136,7 +138,7 @@ fn main() -> Result<(), String> {
             s,
             n / s / 1e6,
             rate(times),
-            paired(&render, times, |r, x| (x / r - 1.0) * 100.0),
+            paired(&render, times, 1, |r, x| (x / r - 1.0) * 100.0),
         );
     }
     Ok(())
