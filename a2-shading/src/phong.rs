@@ -71,8 +71,14 @@ pub fn direct(c: &Coefficients, n: Vec3, wo: Vec3, s: &LightSample) -> Option<Rg
         return None;
     }
     let diffuse = c.kd * n_dot_l * c.color;
-    let r = 2.0 * n_dot_l * n - s.direction;
-    let specular = c.ks * r.dot(wo).max(0.0).powf(c.shininess) * c.specular_color;
+    // Without a highlight (ks = 0, the default material) the power is not taken: it
+    // costs more than the rest of the term.
+    let specular = if c.ks == 0.0 {
+        Rgb::ZERO
+    } else {
+        let r = 2.0 * n_dot_l * n - s.direction;
+        c.ks * r.dot(wo).max(0.0).powf(c.shininess) * c.specular_color
+    };
     Some(s.irradiance * (diffuse + specular))
     // assignment: end
 }
@@ -106,5 +112,43 @@ impl<A: Aggregate> Integrator<A> for Phong {
             Some(h) => local(world.scene, h, -ray.dir.normalize(), |_, _| Rgb::ONE),
             None => world.scene.background,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A material without a highlight skips the power, and its term is still the whole
+    /// formula's bit for bit: there ks·Cs·max(0, R·V)^n is +0, which adds nothing.
+    #[test]
+    fn without_a_highlight_the_term_is_the_whole_formula_bit_for_bit() {
+        let c = Coefficients {
+            color: Rgb::new(0.9, 0.5, 0.2),
+            ka: 0.1,
+            kd: 0.7,
+            ks: 0.0,
+            specular_color: Rgb::new(1.0, 0.8, 0.6),
+            shininess: 20.0,
+        };
+        let unit = |i: u32, f: f32| {
+            let (a, b) = (i as f32 * f, i as f32 * f * 0.37);
+            Vec3::new(a.cos() * b.sin(), a.sin() * b.sin(), b.cos()).normalize()
+        };
+        let mut lit = 0;
+        for i in 0..2000 {
+            let (n, wo, l) = (unit(i, 0.61), unit(i, 1.37), unit(i, 2.91));
+            let s = LightSample { direction: l, distance: 1.0, irradiance: Rgb::new(0.7, 1.3, 2.0) };
+            let n_dot_l = n.dot(l);
+            let whole = (n_dot_l > 0.0).then(|| {
+                let r = 2.0 * n_dot_l * n - l;
+                s.irradiance
+                    * (c.kd * n_dot_l * c.color + c.ks * r.dot(wo).max(0.0).powf(c.shininess) * c.specular_color)
+            });
+            let bits = |x: Option<Rgb>| x.map(|x| x.to_array().map(f32::to_bits));
+            assert_eq!(bits(direct(&c, n, wo, &s)), bits(whole), "{n:?} {wo:?} {l:?}");
+            lit += usize::from(whole.is_some());
+        }
+        assert!(lit > 500, "{lit} of the 2000 lights are in front of the surface");
     }
 }
