@@ -89,22 +89,38 @@ impl Default for BvhOptions {
 ///
 /// Each leaf's primitives start at a multiple of four in `slots` (padded with
 /// [`Slot::Empty`]), so that leaf slot `i` is lane `i % 4` of block `i / 4`. A
-/// triangle is stored once, in its block; a slot costs 16 bytes (its [`Slot`] and
-/// [`PrimId`]) plus its lane of the block (36).
+/// triangle is stored once, in its block; a slot costs 8 bytes (its [`Slot`]) plus
+/// its lane of the block (36, and 8 for its [`PrimId`]).
 #[derive(Clone, Debug, Default)]
 pub struct Tree {
     nodes: Vec<Node8>,
     root: ChildRef,
     bounds: Aabb,
     slots: Vec<Slot>,
-    ids: Vec<PrimId>,
-    blocks: Vec<TriangleBlock>,
+    blocks: Vec<Block>,
     lanes: Vec<BlockLanes>,
     /// Whether every primitive is a triangle (then `lanes` follows from a leaf's count).
     only_triangles: bool,
     spheres: Vec<Sphere>,
     cones: Vec<Cone>,
     count: usize,
+}
+
+/// Four slots of a leaf: their triangles, as the block test reads them, and the ids of
+/// all four, read only for a lane that is hit. Side by side, a hit's id shares the
+/// cache lines of its triangle, as in Embree's leaves; in an array of its own it was a
+/// cache miss of its own for each candidate on a mesh too big for the cache (primary
+/// rays on the 1.1M-triangle bunny 6 % faster). The price: 176 bytes a block instead
+/// of 144 take more of the cache, so incoherent shadow rays, which read no id, miss a
+/// little more often (`docs/speed.md`, tenth round).
+#[derive(Clone, Copy, Debug)]
+struct Block {
+    triangles: TriangleBlock,
+    ids: [PrimId; 4],
+}
+
+impl Block {
+    const EMPTY: Self = Self { triangles: TriangleBlock::EMPTY, ids: [PrimId { object: 0, index: 0 }; 4] };
 }
 
 /// A traversal stack entry: a node or leaf still to visit, and where the ray enters it.
@@ -155,12 +171,12 @@ impl Tree {
                 let (primitive, id, _) = items[i as usize];
                 let (block, lane) = (tree.slots.len() / 4, tree.slots.len() % 4);
                 if lane == 0 {
-                    tree.blocks.push(TriangleBlock::EMPTY);
+                    tree.blocks.push(Block::EMPTY);
                     tree.lanes.push(BlockLanes::default());
                 }
                 let slot = match primitive {
                     Primitive::Triangle(v) => {
-                        tree.blocks[block].set_triangle(lane, v);
+                        tree.blocks[block].triangles.set_triangle(lane, v);
                         Slot::Triangle
                     }
                     Primitive::Sphere(s) => {
@@ -180,11 +196,10 @@ impl Tree {
                     _ => tree.lanes[block].others |= 1 << lane,
                 }
                 tree.slots.push(slot);
-                tree.ids.push(id);
+                tree.blocks[block].ids[lane] = id;
             }
             while tree.slots.len() % 4 != 0 {
                 tree.slots.push(Slot::Empty);
-                tree.ids.push(PrimId::default());
             }
             leaf.index = first as u32;
         };
@@ -231,12 +246,12 @@ impl Tree {
         self.nodes.len()
     }
 
-    /// Bytes of the tree's own arrays (nodes, slots, ids, blocks, spheres, cones).
+    /// Bytes of the tree's own arrays (nodes, slots, blocks with their ids, spheres, cones).
     #[must_use]
     pub fn memory_bytes(&self) -> usize {
         self.nodes.len() * size_of::<Node8>()
-            + self.slots.len() * (size_of::<Slot>() + size_of::<PrimId>())
-            + self.blocks.len() * (size_of::<TriangleBlock>() + size_of::<BlockLanes>())
+            + self.slots.len() * size_of::<Slot>()
+            + self.blocks.len() * (size_of::<Block>() + size_of::<BlockLanes>())
             + self.spheres.len() * size_of::<Sphere>()
             + self.cones.len() * size_of::<Cone>()
     }
@@ -548,20 +563,19 @@ impl<'s> Bvh<'s> {
                 tree.lanes.get(first_block + b).copied().unwrap_or_default()
             };
             let first_slot = (first_block + b) * 4;
-            // A triangle's slot and id are not read unless it is hit: on
-            // incoherent rays each is a cache line of its own.
+            // A triangle's id is not read unless it is hit, its slot never.
             let id = |lane: usize| {
-                let id = tree.ids.get(first_slot + lane).copied().unwrap_or_default();
+                let id = block.ids[lane & 3];
                 PrimId { object: object.unwrap_or(id.object), index: id.index }
             };
             if used.triangles != 0 {
                 *tests += u64::from(LANES_SET[usize::from(used.triangles & 15)]);
-                let hits = block.test(ray.block_ray(), used.triangles);
+                let hits = block.triangles.test(ray.block_ray(), used.triangles);
                 let mut lanes = hits.ahead | hits.undecided;
                 while lanes != 0 {
                     let lane = lanes.trailing_zeros() as usize;
                     lanes &= lanes - 1;
-                    let p = block.triangle(lane);
+                    let p = block.triangles.triangle(lane);
                     let hit = if hits.ahead >> lane & 1 != 0 {
                         let answer = |t_max| hits.answer(lane, t_max);
                         test_triangle::<ANY>(search, p, || id(lane), &ray.ray, answer)
