@@ -8,10 +8,12 @@
 #   BIN=/path/to/saved/throughput bash tests/benches/traversal_callgrind.sh   # an older build, to compare
 #   CACHE=1 SUBDIVIDE=2 RAYS=50000 KINDS="random shadow-rnd" bash tests/benches/traversal_callgrind.sh
 #
-# CACHE=1 also simulates the caches (callgrind --cache-sim, an L1 of 48 KB and a last
-# level of 1.25 MB, this machine's L1d and L2 per core) and prints the misses per ray
-# of each: as repeatable as the instruction count, and the measure of a change to the
-# memory layout, which incoherent rays through a big mesh (SUBDIVIDE=2) wait for.
+# CACHE=1 also simulates the caches (callgrind --cache-sim: as the L1 this machine's
+# L1d and as the last level its L2, sizes and ways read from /sys, else 48 KB 12-way
+# and 1.25 MB 20-way) and prints the misses per ray of each: as repeatable as the
+# instruction count, and the measure of a change to the memory layout, which
+# incoherent rays through a big mesh (SUBDIVIDE=2) wait for. One pass meets most lines
+# for the first time, so the counts are the lines a ray touches.
 # Cache simulation is slower (about a minute a kind for 50,000 rays on the 1.1M mesh).
 #
 # Each kind is one pass of a3-accel's throughput example (ONE_PASS=1, leaf size 4),
@@ -32,7 +34,23 @@ fi
 kinds=${KINDS:-primary close-up random shadow shadow-rnd}
 export RAYS=${RAYS:-20000} ONE_PASS=1 LEAF=4
 cache=()
-if [ "${CACHE:-0}" = 1 ]; then cache=(--cache-sim=yes --D1=49152,12,64 --LL=1310720,20,64); fi
+# "size,ways,64" of this machine's cache of `level` and `type` (Data, Unified), from /sys.
+cache_of() {
+    local d
+    for d in /sys/devices/system/cpu/cpu0/cache/index*; do
+        if [ "$(cat "$d/level" 2>/dev/null)" = "$1" ] && [ "$(cat "$d/type" 2>/dev/null)" = "$2" ]; then
+            local size; size=$(cat "$d/size")
+            case $size in *K) size=$((${size%K} * 1024)) ;; *M) size=$((${size%M} * 1048576)) ;; esac
+            echo "$size,$(cat "$d/ways_of_associativity"),64"
+            return
+        fi
+    done
+}
+if [ "${CACHE:-0}" = 1 ]; then
+    l1=$(cache_of 1 Data); l2=$(cache_of 2 Unified)
+    cache=(--cache-sim=yes "--D1=${l1:-49152,12,64}" "--LL=${l2:-1310720,20,64}")
+    echo "(caches simulated: ${cache[*]:1})" >&2
+fi
 out=$(mktemp -d)
 # Embree 4 on the same rays, where peers.sh's virtual environment has it: the rays
 # are written once by the benchmark, and only Embree's rtcIntersect1/rtcOccluded1
