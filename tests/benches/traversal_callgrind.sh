@@ -34,14 +34,14 @@ fi
 kinds=${KINDS:-primary close-up random shadow shadow-rnd}
 export RAYS=${RAYS:-20000} ONE_PASS=1 LEAF=4
 cache=()
-# "size,ways,64" of this machine's cache of `level` and `type` (Data, Unified), from /sys.
+# "size,ways,line" of this machine's cache of `level` and `type` (Data, Unified), from /sys.
 cache_of() {
     local d
     for d in /sys/devices/system/cpu/cpu0/cache/index*; do
         if [ "$(cat "$d/level" 2>/dev/null)" = "$1" ] && [ "$(cat "$d/type" 2>/dev/null)" = "$2" ]; then
             local size; size=$(cat "$d/size")
             case $size in *K) size=$((${size%K} * 1024)) ;; *M) size=$((${size%M} * 1048576)) ;; esac
-            echo "$size,$(cat "$d/ways_of_associativity"),64"
+            echo "$size,$(cat "$d/ways_of_associativity"),$(cat "$d/coherency_line_size")"
             return
         fi
     done
