@@ -70,10 +70,14 @@ pub fn resolve_with_vertices(object: &Object, candidate: PrimitiveHit, ray: &Ray
     if object.inside_out {
         outward = -outward;
     }
-    // Two-sided shading: turn the normals to face the incoming ray.
+    // Two-sided shading: turn the normals to face the incoming ray (N·D < 0, DESIGN §5).
+    // The shading normal goes to the geometric normal's side, then is turned by its own
+    // N·D: near the silhouette of a smooth mesh an interpolated normal on the side the
+    // face shows the ray can still face away from it (only N·D = 0 keeps that side).
     let front_face = outward.dot(ray.dir) < 0.0;
     let geometric_normal = if front_face { outward } else { -outward };
     let shading_normal = if shading.dot(geometric_normal) < 0.0 { -shading } else { shading };
+    let shading_normal = if shading_normal.dot(ray.dir) > 0.0 { -shading_normal } else { shading_normal };
     Hit {
         t: candidate.t,
         point,
@@ -181,6 +185,51 @@ mod tests {
                     assert_eq!(given, from_mesh);
                 }
             }
+        }
+    }
+
+    /// DESIGN §5: the shading normal N faces the incoming ray, N·D < 0, also where the
+    /// interpolated normal and the face disagree about the ray (a smooth mesh's
+    /// silhouette). A triangle in the z = 0 plane, seen from above, with its vertex
+    /// normals leaning so that N faces the ray or faces away from it, on the face's
+    /// side or below it: each time the result is N turned by its own N·D.
+    #[test]
+    fn the_shading_normal_faces_the_ray_where_the_face_does_not_say_so() {
+        let positions = vec![Vec3::ZERO, Vec3::X, Vec3::Y];
+        // Rays from +z going down and to +x: the face's normal +z faces them.
+        let ray = Ray::new(Vec3::new(0.2, 0.3, 1.0), Vec3::new(0.8, 0.0, -0.6));
+        let candidate = PrimitiveHit { t: 1.0, object: 0, primitive: 0, b: Vec3::new(0.5, 0.3, 0.2) };
+        // +x tilts: N·D = 0.8·sin − 0.6·cos, positive past 36.9°.
+        for (n, faces) in [
+            (Vec3::new(0.2, 0.0, 1.0), true),    // on the face's side, facing the ray
+            (Vec3::new(2.0, 0.0, 1.0), false),   // on the face's side, facing away: turned
+            (Vec3::new(-0.2, 0.0, -1.0), true),  // below the face, its negation faces the ray
+            (Vec3::new(-2.0, 0.0, -1.0), false), // below the face, facing away once put above
+        ] {
+            let n = n.normalize();
+            let mesh = Mesh {
+                positions: positions.clone(),
+                normals: vec![n; 3],
+                triangles: vec![[0, 1, 2]],
+                normal_mode: NormalMode::Smooth,
+                ..Mesh::default()
+            };
+            let object = Object {
+                name: None,
+                shape: Shape::Mesh(Arc::new(mesh)),
+                material: 0,
+                transform: None,
+                inside_out: false,
+            };
+            let hit = resolve(&object, candidate, &ray);
+            assert_eq!(hit.geometric_normal, Vec3::Z);
+            assert!(hit.shading_normal.dot(ray.dir) < 0.0, "{n:?} gave {:?}", hit.shading_normal);
+            let expected = if n.dot(ray.dir) < 0.0 { n } else { -n };
+            assert!(hit.shading_normal.abs_diff_eq(expected, 1e-6), "{n:?}: {:?}", hit.shading_normal);
+            // Whether the one on the face's side faces the ray says which way it ends up.
+            let above = if n.z < 0.0 { -n } else { n };
+            assert_eq!(hit.shading_normal.z > 0.0, faces, "{n:?}: {:?}", hit.shading_normal);
+            assert_eq!(above.dot(ray.dir) < 0.0, faces);
         }
     }
 }

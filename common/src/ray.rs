@@ -46,8 +46,9 @@ pub struct Hit {
     pub point_error: Vec3,
     /// Unit geometric normal in world space, turned to face the incoming ray.
     pub geometric_normal: Vec3,
-    /// Unit shading normal (interpolated where a mesh has vertex normals), on the
-    /// same side as `geometric_normal`.
+    /// Unit shading normal (interpolated where a mesh has vertex normals), turned to
+    /// face the incoming ray: N·D ≤ 0. Near a smooth mesh's silhouette that can put it
+    /// on the other side of the surface from `geometric_normal`.
     pub shading_normal: Vec3,
     /// True when the ray arrived on the side the surface's outward normal points to
     /// (outside a sphere; the counter-clockwise side of a triangle; the other side
