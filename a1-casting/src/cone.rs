@@ -60,7 +60,10 @@ impl Cone {
         Self { base, base_radius, apex, apex_radius, capped }
     }
 
-    fn frame(&self) -> (Vec3, f32, f32) {
+    /// The unit axis a (base to apex), the height h and the radius's slope k along it:
+    /// r(s) = r₀ + k·s. The surface's u is measured around a in `a.any_orthonormal_pair()`.
+    #[must_use]
+    pub fn frame(&self) -> (Vec3, f32, f32) {
         let axis = self.apex - self.base;
         let h = axis.length();
         (axis / h, h, (self.apex_radius - self.base_radius) / h)

@@ -71,15 +71,19 @@ fn longitude_gradient(q: Vec3) -> Vec3 {
     if rho2 > 0.0 { Vec3::new(q.z, 0.0, -q.x) / (TAU * rho2) } else { Vec3::ZERO }
 }
 
+/// ∇θ of the angle θ = atan2(ρ, q_y) from +y: (q_x q_y/ρ, −ρ, q_z q_y/ρ)/|q|², and 0 on
+/// the y axis (ρ = 0), where it is undefined.
+fn colatitude_gradient(q: Vec3) -> Vec3 {
+    let rho = (q.x * q.x + q.z * q.z).sqrt();
+    let r2 = q.length_squared();
+    if rho > 0.0 && r2 > 0.0 { Vec3::new(q.x * q.y / rho, -rho, q.z * q.y / rho) / r2 } else { Vec3::ZERO }
+}
+
 /// The sphere map at q with derivatives from ∂q/∂x, ∂q/∂y (module docs).
 #[must_use]
 pub fn spherical(q: Vec3, dqdx: Vec3, dqdy: Vec3) -> UvFootprint {
     let du = longitude_gradient(q);
-    let rho = (q.x * q.x + q.z * q.z).sqrt();
-    let r2 = q.length_squared();
-    let dtheta =
-        if rho > 0.0 && r2 > 0.0 { Vec3::new(q.x * q.y / rho, -rho, q.z * q.y / rho) / r2 } else { Vec3::ZERO };
-    let dv = -dtheta / PI;
+    let dv = -colatitude_gradient(q) / PI;
     UvFootprint {
         uv: sphere_uv(q),
         duvdx: Vec2::new(du.dot(dqdx), dv.dot(dqdx)),
@@ -104,6 +108,29 @@ pub fn cylindrical(q: Vec3, dqdx: Vec3, dqdy: Vec3) -> UvFootprint {
 #[must_use]
 pub fn planar(q: Vec3, dqdx: Vec3, dqdy: Vec3) -> UvFootprint {
     UvFootprint { uv: q.truncate(), duvdx: dqdx.truncate(), duvdy: dqdy.truncate() }.sanitized()
+}
+
+/// The gradients (∇u, ∇v) of a sphere's own (u, v) = (φ/2π, θ/π) (a1's: φ around y
+/// from +z towards +x, θ from +y), what `mapping = "uv"` reads on a sphere, at
+/// q = P − centre. φ is the sphere map's longitude less ½, so ∇u is its gradient; θ/π
+/// is one less the sphere map's v, so ∇v is the negative of its (module docs).
+#[must_use]
+pub fn sphere_uv_gradients(q: Vec3) -> [Vec3; 2] {
+    [longitude_gradient(q), colatitude_gradient(q) / PI]
+}
+
+/// The gradients (∇u, ∇v) of a cone's own (u, v) = (φ/2π, s/h) (a1's: φ the angle
+/// around the unit axis `axis` in the frame `axis.any_orthonormal_pair()`, s the
+/// height along it of the cone's `height`), at q = P − base. With (x, y) = (q·e₁, q·e₂)
+/// and ρ² = x² + y², ∇φ = (x·e₂ − y·e₁)/ρ² and ∇s = axis. A cap's v is constant, and
+/// so is s across the cap's plane. On the axis (ρ = 0), where φ is undefined, ∇u is 0.
+#[must_use]
+pub fn cone_uv_gradients(axis: Vec3, height: f32, q: Vec3) -> [Vec3; 2] {
+    let (e1, e2) = axis.any_orthonormal_pair();
+    let (x, y) = (q.dot(e1), q.dot(e2));
+    let rho2 = x * x + y * y;
+    let du = if rho2 > 0.0 { (x * e2 - y * e1) / (TAU * rho2) } else { Vec3::ZERO };
+    [du, if height > 0.0 { axis / height } else { Vec3::ZERO }]
 }
 
 /// The derivatives (∂b₁, ∂b₂) of the barycentrics of triangle `p` along a
@@ -148,6 +175,54 @@ pub fn mesh_uv(uv: Vec2, p: [Vec3; 3], uvs: [Vec2; 3], dpdx: Vec3, dpdy: Vec3) -
 #[cfg(test)]
 mod tests {
     use super::*;
+    use a1_casting::cone::{Cone, ConePart};
+    use a1_casting::sphere::Sphere;
+    use common::ray::Ray;
+
+    /// The (u, v) a1 gives the point `p` of a surface (`surface(ray, t)` with the ray
+    /// starting at p and t = 0), against its gradients: ∇u·d and ∇v·d match central
+    /// differences of a1's (u, v) along tangent steps d, away from the seam u = 0.
+    fn check_gradients(uv_at: impl Fn(Vec3) -> Vec2, gradients: [Vec3; 2], p: Vec3, tangents: [Vec3; 2]) {
+        let h = 1e-3;
+        for d in tangents {
+            let (a, b) = (uv_at(p + h * d), uv_at(p - h * d));
+            let numeric = (a - b) / (2.0 * h);
+            let analytic = Vec2::new(gradients[0].dot(d), gradients[1].dot(d));
+            assert!((numeric - analytic).abs().max_element() < 2e-3, "at {p:?} along {d:?}: {numeric:?} {analytic:?}");
+        }
+    }
+
+    #[test]
+    fn a_spheres_own_uv_has_the_gradients_given() {
+        let (center, radius) = (Vec3::new(0.5, -1.0, 2.0), 1.5);
+        let sphere = Sphere { center, radius };
+        let uv_at = |p: Vec3| sphere.surface(&Ray::new(p, Vec3::X), 0.0).uv;
+        for (theta, phi) in [(0.4f32, 0.7f32), (1.5, 2.0), (2.6, 4.0), (1.0, 5.5)] {
+            let n = Vec3::new(theta.sin() * phi.sin(), theta.cos(), theta.sin() * phi.cos());
+            let (t1, t2) = n.any_orthonormal_pair();
+            check_gradients(uv_at, sphere_uv_gradients(radius * n), center + radius * n, [t1, t2]);
+        }
+    }
+
+    #[test]
+    fn a_cones_own_uv_has_the_gradients_given() {
+        let cone = Cone::new(Vec3::new(0.2, -0.5, 0.1), 1.0, Vec3::new(0.6, 1.5, -0.4), 0.4, true);
+        let (axis, height, slope) = cone.frame();
+        let (e1, e2) = axis.any_orthonormal_pair();
+        for (s, phi) in [(0.3f32, 0.5f32), (1.1, 2.5), (1.8, 4.2)] {
+            let radial = phi.cos() * e1 + phi.sin() * e2;
+            let tangent = -phi.sin() * e1 + phi.cos() * e2;
+            // The side: the tangent around, and along the slant.
+            let p = cone.base + s * axis + (cone.base_radius + slope * s) * radial;
+            let uv_at = |q: Vec3| cone.surface(&Ray::new(q, axis), 0.0, ConePart::Side).uv;
+            let slant = (axis + slope * radial).normalize();
+            check_gradients(uv_at, cone_uv_gradients(axis, height, p - cone.base), p, [tangent, slant]);
+            // The base cap: around and outwards, v constant.
+            let p = cone.base + 0.5 * radial;
+            let uv_at = |q: Vec3| cone.surface(&Ray::new(q, axis), 0.0, ConePart::BaseCap).uv;
+            check_gradients(uv_at, cone_uv_gradients(axis, height, p - cone.base), p, [tangent, radial]);
+        }
+    }
     use common::math::DVec3;
 
     /// The sphere map in f64, to test the f32 one against.

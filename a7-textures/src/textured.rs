@@ -32,6 +32,7 @@
 //! A surface without textures is exactly a6's, and a scene without any is rendered
 //! by a6's optics outright ([`crate::render`]): no differentials, no lookups.
 
+use a1_casting::cone::Cone;
 use a5_shadows_reflect::light_samples::LightPoint;
 use a5_shadows_reflect::whitted::{Optics, Scattering, Secondary, Shading};
 use a6_refract::Glass;
@@ -48,7 +49,7 @@ use common::stats::RayStats;
 use crate::differentials::{
     HitDifferential, RayDifferential, interpolated_normal_differential, sphere_normal_differential,
 };
-use crate::mapping::{barycentric_derivatives, mesh_uv_derivatives};
+use crate::mapping::{barycentric_derivatives, cone_uv_gradients, mesh_uv_derivatives, sphere_uv_gradients};
 use crate::texture_set::{TextureQuery, TextureSet};
 
 /// a7's optics: a6's [`Glass`], textured.
@@ -103,6 +104,7 @@ impl Textured {
                 dndx = sphere_normal_differential(dpdx, *radius);
                 dndy = sphere_normal_differential(dpdy, *radius);
                 outward = p - *center;
+                (query.duvdx, query.duvdy) = (uv_along(object, hit, p, dpdx), uv_along(object, hit, p, dpdy));
             }
             Shape::Triangle { vertices } => {
                 (query.duvdx, query.duvdy) = mesh_uv_derivatives(*vertices, BARYCENTRIC_UV, dpdx, dpdy);
@@ -122,7 +124,9 @@ impl Textured {
                     outward = b.x * normals[0] + b.y * normals[1] + b.z * normals[2];
                 }
             }
-            Shape::Cone { .. } => {}
+            Shape::Cone { .. } => {
+                (query.duvdx, query.duvdy) = (uv_along(object, hit, p, dpdx), uv_along(object, hit, p, dpdy));
+            }
         }
         // Turned with the shading normal, which faces the incoming ray.
         let facing = if normal_to_world(outward).dot(hit.shading_normal) < 0.0 { -1.0 } else { 1.0 };
@@ -151,7 +155,7 @@ impl Textured {
         let h0 = self.scalar(bump.texture, q);
         let slope = |t: Vec3| {
             let d = step * t;
-            let duv = uv_along(object, hit, d);
+            let duv = uv_along(object, hit, q.p, d);
             let shifted = TextureQuery { p: q.p + d, uv: q.uv + duv, ..*q };
             (self.scalar(bump.texture, &shifted) - h0) / step
         };
@@ -166,17 +170,24 @@ impl Textured {
 /// The (u, v) of a triangle without texture coordinates: its barycentrics (b₁, b₂).
 const BARYCENTRIC_UV: [Vec2; 3] = [Vec2::ZERO, Vec2::X, Vec2::Y];
 
-/// How the surface (u, v) of `hit` changes along the object-space displacement `d`.
-fn uv_along(object: &Object, hit: &Hit, d: Vec3) -> Vec2 {
-    match &object.shape {
-        Shape::Triangle { vertices } => mesh_uv_derivatives(*vertices, BARYCENTRIC_UV, d, Vec3::ZERO).0,
+/// How the surface (u, v) of `hit`, at the object-space point `p`, changes along the
+/// object-space displacement `d` (a sphere's and a cone's own (u, v) by their
+/// gradients, [`sphere_uv_gradients`] and [`cone_uv_gradients`]).
+fn uv_along(object: &Object, hit: &Hit, p: Vec3, d: Vec3) -> Vec2 {
+    let [du, dv] = match &object.shape {
+        Shape::Triangle { vertices } => return mesh_uv_derivatives(*vertices, BARYCENTRIC_UV, d, Vec3::ZERO).0,
         Shape::Mesh(mesh) => {
             let idx = mesh.triangles[hit.primitive as usize].map(|i| i as usize);
             let uvs = if mesh.uvs.is_empty() { BARYCENTRIC_UV } else { idx.map(|i| mesh.uvs[i]) };
-            mesh_uv_derivatives(idx.map(|i| mesh.positions[i]), uvs, d, Vec3::ZERO).0
+            return mesh_uv_derivatives(idx.map(|i| mesh.positions[i]), uvs, d, Vec3::ZERO).0;
         }
-        Shape::Sphere { .. } | Shape::Cone { .. } => Vec2::ZERO,
-    }
+        Shape::Sphere { center, .. } => sphere_uv_gradients(p - *center),
+        Shape::Cone { base, base_radius, apex, apex_radius, capped } => {
+            let (axis, height, _) = Cone::new(*base, *base_radius, *apex, *apex_radius, *capped).frame();
+            cone_uv_gradients(axis, height, p - *base)
+        }
+    };
+    Vec2::new(du.dot(d), dv.dot(d))
 }
 
 impl Optics for Textured {

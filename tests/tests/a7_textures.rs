@@ -313,6 +313,70 @@ fn bumps_tilt_the_shading_normal_only_where_bound() {
 }
 
 #[test]
+fn a_cones_and_a_spheres_own_uv_are_bumped_and_filtered() {
+    // A cone (whose 2D textures read its own (u, v)) and a sphere told `mapping = "uv"`
+    // (a1's (φ/2π, θ/π)). Their (u, v) change across the surface, so a height image
+    // bound as a bump must tilt the normal, and a fine checker must be filtered by the
+    // footprint (trilinear differs from level-0 bilinear). Both need the gradients of
+    // the shapes' own (u, v): without them neither happens.
+    let mut scene = looking_down_z(64);
+    scene.lights = vec![white_point_light(Vec3::new(3.0, 4.0, 5.0))];
+    let dir = std::env::temp_dir().join(format!("rt-a7-own-uv-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let waves = dir.join("waves.png");
+    let mut height = Image::new(64, 64);
+    for (i, px) in height.pixels_mut().iter_mut().enumerate() {
+        let (u, v) = ((i % 64) as f32 / 64.0, (i / 64) as f32 / 64.0);
+        *px = Rgb::splat(
+            0.5 + 0.25 * (std::f32::consts::TAU * 6.0 * u).sin() + 0.2 * (std::f32::consts::TAU * 3.0 * v).cos(),
+        );
+    }
+    height.write_png(&waves).unwrap();
+    let image = TextureKind::Image { path: waves, encoding: common::scene::texture::Encoding::Linear };
+    let fine = TextureKind::Checker { u: 64.0, v: 64.0, colors: [Rgb::new(0.9, 0.2, 0.1), Rgb::new(0.1, 0.3, 0.9)] };
+    let own_uv = |t: Texture| Texture { mapping: Some(common::scene::texture::Mapping::Uv), ..t };
+    scene.textures = vec![own_uv(procedural("waves", image)), own_uv(procedural("fine", fine))];
+    scene.materials = vec![Material { ks: 0.4, ..Material::default() }];
+    let cone = Shape::Cone {
+        base: Vec3::new(-0.8, -0.9, 0.0),
+        base_radius: 0.55,
+        apex: Vec3::new(-0.8, 0.9, 0.0),
+        apex_radius: 0.25,
+        capped: false,
+    };
+    scene.objects =
+        vec![Object::new(cone, 0), Object::new(Shape::Sphere { center: Vec3::new(0.8, 0.0, 0.0), radius: 0.7 }, 0)];
+    let plain = a7_default(&scene).image;
+    // The pixels of each object: the cone on the left half, the sphere on the right.
+    let objects: Vec<(&str, Vec<(u32, u32)>)> = [("cone", true), ("sphere", false)]
+        .into_iter()
+        .map(|(name, left)| {
+            let all = (0..64 * 64).map(|i| (i % 64, i / 64));
+            (name, all.filter(|&(j, k)| (j < 32) == left && plain.get(j, k) != scene.background).collect())
+        })
+        .collect();
+    let changed = |a: &Image, b: &Image, pixels: &[(u32, u32)]| {
+        pixels.iter().filter(|&&(j, k)| a.get(j, k) != b.get(j, k)).count()
+    };
+
+    let mut bumped = scene.clone();
+    bumped.materials[0].textures.bump = Some(common::scene::texture::Bump { texture: 0, scale: 0.05 });
+    let bumped = a7_default(&bumped).image;
+    let mut checkered = scene.clone();
+    checkered.materials[0].textures.color = Some(1);
+    let filtered = a7_default(&checkered).image;
+    let unfiltered = a7(&checkered, &with_filter(&checkered, TextureFilter::Bilinear)).image;
+    for (name, pixels) in &objects {
+        assert!(pixels.len() > 200, "the {name} covers {} pixels", pixels.len());
+        let n = changed(&bumped, &plain, pixels);
+        assert!(2 * n > pixels.len(), "the {name}: {n} of its {} pixels bumped", pixels.len());
+        let n = changed(&filtered, &unfiltered, pixels);
+        assert!(2 * n > pixels.len(), "the {name}: {n} of its {} pixels filtered", pixels.len());
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 #[cfg_attr(shared_scenes_missing, ignore = "needs the third-party scenes (docs/testing.md)")]
 fn textured_renders_are_the_same_for_any_thread_count() {
     let _ = shared_scenes();

@@ -247,7 +247,8 @@ pub enum Encoding {
 /// How a surface point becomes (u, v).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Mapping {
-    /// The surface's own (u, v): a mesh's interpolated `vt`.
+    /// The surface's own (u, v): a mesh's interpolated `vt` (its barycentrics without
+    /// them), a sphere's (φ/2π, θ/π), a cone's (angle/2π, height/h).
     Uv,
     /// DESIGN's sphere map about the sphere's centre (the origin on other shapes):
     /// u = 0.5 + atan2(q_x, q_z)/(2π), v = 1 − atan2(√(q_x² + q_z²), q_y)/π.
