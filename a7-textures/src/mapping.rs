@@ -112,8 +112,8 @@ pub fn planar(q: Vec3, dqdx: Vec3, dqdy: Vec3) -> UvFootprint {
 
 /// The gradients (∇u, ∇v) of a sphere's own (u, v) = (φ/2π, θ/π) (a1's: φ around y
 /// from +z towards +x, θ from +y), what `mapping = "uv"` reads on a sphere, at
-/// q = P − centre. φ is the sphere map's longitude less ½, so ∇u is its gradient; θ/π
-/// is one less the sphere map's v, so ∇v is the negative of its (module docs).
+/// q = P − centre. u is the sphere map's u less ½ (mod 1), so ∇u is the same; v is
+/// 1 − the sphere map's v, so ∇v is the negative of its (module docs).
 #[must_use]
 pub fn sphere_uv_gradients(q: Vec3) -> [Vec3; 2] {
     [longitude_gradient(q), colatitude_gradient(q) / PI]
@@ -177,6 +177,7 @@ mod tests {
     use super::*;
     use a1_casting::cone::{Cone, ConePart};
     use a1_casting::sphere::Sphere;
+    use common::math::DVec3;
     use common::ray::Ray;
 
     /// The (u, v) a1 gives the point `p` of a surface (`surface(ray, t)` with the ray
@@ -223,7 +224,6 @@ mod tests {
             check_gradients(uv_at, cone_uv_gradients(axis, height, p - cone.base), p, [tangent, radial]);
         }
     }
-    use common::math::DVec3;
 
     /// The sphere map in f64, to test the f32 one against.
     fn sphere_uv_f64(q: DVec3) -> (f64, f64) {
