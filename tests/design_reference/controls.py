@@ -5,7 +5,8 @@ with the stage's own image of it. They show that the agreement the test asks for
 a comparison too loose to fail.
 
 usage: controls.py OURS_DIR   (OURS_DIR holds SCENE.STAGE.ppm, the stages' images)
-Prints one line a control; exits 1 if any control agrees with the stage's image.
+Prints one line a control run (those whose image is in OURS_DIR) and a count; exits 1
+if any control agrees with the stage's image, or none ran.
 """
 import os, sys
 
@@ -33,7 +34,7 @@ CONTROLS = [
      'if max(w) >= S.min_weight:', 'if max(w) > S.min_weight:'),
     ('min_weight ignored', 's9_minweight', 'a5', 'if max(w) >= S.min_weight:', 'if True:'),
     ('glass blocks shadow rays', 's5_glass', 'a6',
-     "if stage == 'a6' and max(kt) > 0:", 'if False:'),
+     "if stage in ('a6', 'a7') and max(kt) > 0:", 'if False:'),
     ('glass dims a shadow ray by kt once, not at every crossing', 's5_glass', 'a6',
      'vis = [vis[i]*kt[i] for i in range(3)]', 'vis = list(kt)'),
     ('always entering (no outward-normal test)', 's8_prism', 'a6',
@@ -42,7 +43,84 @@ CONTROLS = [
      'refl_w = [refl_w[i] + kt[i] for i in range(3)]', 'pass'),
     ('fresnel ignored', 's5f_glass_fresnel', 'a6', "if m['fresnel'] else 0.0", 'if False else 0.0'),
     ('absorption ignored', 's8f_prism_fresnel_absorb', 'a6',
-     "if stage == 'a6' and dot(d, Ng) > 0 and max(ob.m['sigma']) > 0:", 'if False:'),
+     "if stage in ('a6', 'a7') and dot(d, Ng) > 0 and max(ob.m['sigma']) > 0:", 'if False:'),
+    # a7, with filtering off (what graders compare):
+    ('decode: no sRGB curve (v/255)', 't01_image_repeat', 'a7',
+     'return SRGB8[v] if mx == 255 else srgb_to_linear(v/mx)', 'return v/mx'),
+    ('decode: gamma 2.2 instead of the IEC curve', 't11_earth', 'a7',
+     'SRGB8 = [f32(srgb_to_linear(i/255.0)) for i in range(256)]', 'SRGB8 = [(i/255.0)**2.2 for i in range(256)]'),
+    ('decode: 16-bit without the sRGB curve', 't04b_image16_mesh', 'a7',
+     'return SRGB8[v] if mx == 255 else srgb_to_linear(v/mx)', 'return SRGB8[v] if mx == 255 else v/mx'),
+    ('decode: grey goes to red only', 't04c_image_grey8_mesh', 'a7',
+     'g = dec(px[0]); out.append((g, g, g))', 'g = dec(px[0]); out.append((g, 0.0, 0.0))'),
+    ('texel centres off by half a texel in u', 't01_image_repeat', 'a7',
+     'x = u*img.W - 0.5', 'x = u*img.W'),
+    ('texel centres off by half a texel in v', 't03_planar_mirror', 'a7',
+     'y = (1.0 - v)*img.H - 0.5', 'y = (1.0 - v)*img.H'),
+    ('v flipped (v = 0 is the top row)', 't01_image_repeat', 'a7',
+     'y = (1.0 - v)*img.H - 0.5', 'y = v*img.H - 0.5'),
+    ('nearest texel instead of bilinear', 't01_image_repeat', 'a7',
+     'x0 = math.floor(x); y0 = math.floor(y); tx = x - x0; ty = y - y0', 'x0 = math.floor(x + 0.5); y0 = math.floor(y + 0.5); tx = 0.0; ty = 0.0'),
+    ('sphere map: east/west mirrored', 't11_earth', 'a7',
+     'u = 0.5 + math.atan2(q[0], q[2])/(2*math.pi)', 'u = 0.5 - math.atan2(q[0], q[2])/(2*math.pi)'),
+    ('sphere map: u measured from +x (atan2(q_z, q_x))', 't01_image_repeat', 'a7',
+     'u = 0.5 + math.atan2(q[0], q[2])/(2*math.pi)', 'u = 0.5 + math.atan2(q[2], q[0])/(2*math.pi)'),
+    ('sphere map: v from the -y pole', 't11_earth', 'a7',
+     'v = 1.0 - math.atan2(rho, q[1])/math.pi', 'v = math.atan2(rho, q[1])/math.pi'),
+    ('wrap: repeat acts as clamp (seam not blended)', 't01_image_repeat', 'a7',
+     "if mode == 'repeat': return i % n", "if mode == 'repeat': return min(max(i, 0), n - 1)"),
+    ('wrap: clamp acts as repeat', 't02_image_clamp', 'a7',
+     "if mode == 'clamp': return min(max(i, 0), n - 1)", "if mode == 'clamp': return i % n"),
+    ('wrap: mirror acts as repeat', 't03_planar_mirror', 'a7',
+     '        i %= 2*n\n        return i if i < n else 2*n - 1 - i', '        return i % n'),
+    ('wrap: mirror shares the edge texel wrongly (period 2n-2)', 't03b_planar_clamp_mirror', 'a7',
+     '        i %= 2*n\n        return i if i < n else 2*n - 1 - i', '        i %= 2*n - 2\n        return i if i < n else 2*n - 2 - i'),
+    ('wrap: clamp in v acts as repeat at the poles', 't11b_earth_pole', 'a7',
+     'if s.wrap is not None: return s.wrap', "if s.wrap is not None: return (s.wrap[0], 'repeat')"),
+    ('wrap: a sphere map without `wrap` repeats in v', 't01_image_repeat', 'a7',
+     "return ('repeat', 'clamp') if s.spherical(ob)", "return ('repeat', 'repeat') if s.spherical(ob)"),
+    ('mesh uv: barycentric weights of vertices 1 and 2 swapped', 't04_checker_uv_mesh', 'a7',
+     'b0*A[0] + b1*B[0] + b2*C[0], b0*A[1] + b1*B[1] + b2*C[1]', 'b0*A[0] + b2*B[0] + b1*C[0], b0*A[1] + b2*B[1] + b1*C[1]'),
+    ('checker: U and V swapped', 't04_checker_uv_mesh', 'a7',
+     "math.floor(u*float(s.par['u'])) + math.floor(v*float(s.par['v']))", "math.floor(u*float(s.par['v'])) + math.floor(v*float(s.par['u']))"),
+    ('checker3d: truncation instead of floor', 't05_checker3d', 'a7',
+     'par = (math.floor(p[0]/sz) + math.floor(p[1]/sz) + math.floor(p[2]/sz)) % 2', 'par = (int(p[0]/sz) + int(p[1]/sz) + int(p[2]/sz)) % 2'),
+    ('noise: the 1985 fade 3t^2 - 2t^3', 't06_noise', 'a7',
+     'def fade(t): return t*t*t*(t*(t*6 - 15) + 10)', 'def fade(t): return t*t*(3 - 2*t)'),
+    ('noise: the fade 6t^5 - 15t^4 + 10t^3 with 15 as 14 (a slip)', 't10_wood', 'a7',
+     'def fade(t): return t*t*t*(t*(t*6 - 15) + 10)', 'def fade(t): return t*t*t*(t*(t*6 - 14) + 9)'),
+    ('noise: permutation table rotated by one', 't08_turbulence', 'a7',
+     'PP = PERM + PERM', 'PP = PERM[1:] + PERM[:1] + PERM[1:] + PERM[:1]'),
+    ('noise: two table entries swapped (151 <-> 160)', 't06_noise', 'a7',
+     'PP = PERM + PERM', 'PERM[0], PERM[1] = PERM[1], PERM[0]; PP = PERM + PERM'),
+    ('noise: another rule for h = 12..15 (v = z)', 't06_noise', 'a7',
+     'v = y if h < 4 else (x if h == 12 or h == 14 else z)', 'v = y if h < 4 else z'),
+    ('noise: truncation instead of floor (negative p)', 't07_fbm', 'a7',
+     'fx, fy, fz = math.floor(x), math.floor(y), math.floor(z)', 'fx, fy, fz = float(int(x)), float(int(y)), float(int(z))'),
+    ('fbm: one octave fewer', 't07_fbm', 'a7',
+     '    for i in range(octaves):', '    for i in range(octaves - 1):'),
+    ('fbm: gain and lacunarity swapped', 't07_fbm', 'a7',
+     'amp *= gain; f *= lac', 'amp *= 1/lac; f *= 1/gain'),
+    ('turbulence: no absolute value', 't08_turbulence', 'a7',
+     's += amp*(abs(n) if absval else n)', 's += amp*n'),
+    ('marble: sin of p_y instead of p_x', 't09_marble', 'a7',
+     "float(s.par['frequency'])*p[0]", "float(s.par['frequency'])*p[1]"),
+    ('wood: rings about z (sqrt(x^2 + y^2))', 't10_wood', 'a7',
+     'math.sqrt(p[0]*p[0] + p[2]*p[2]) + float', 'math.sqrt(p[0]*p[0] + p[1]*p[1]) + float'),
+    ('texture transform applied forward, not inverted', 't09_marble', 'a7',
+     '    return mat_inv(M)\n', '    return M\n'),
+    ('transform steps composed in reverse order', 't14_image_transform', 'a7',
+     'for st in steps: M = mat_mul(step_matrix(st), M)', 'for st in steps: M = mat_mul(M, step_matrix(st))'),
+    ('solid texture at P - centre (not the object-space point)', 't13_solid_offcentre', 'a7',
+     '        p = xform_point(s.Minv, P)\n        if k ==', '        p = xform_point(s.Minv, sub(P, ob.c))\n        if k =='),
+    ('ks texture ignored', 't12b_ks_rgb', 'a7',
+     "if m['ks_tex']:", 'if False:'),
+    ('ks from the red channel, not the mean', 't12b_ks_rgb', 'a7',
+     "m['ks'] = (c[0] + c[1] + c[2])/3.0", "m['ks'] = c[0]"),
+    ('ks from Rec.709 luminance, not the mean', 't12b_ks_rgb', 'a7',
+     "m['ks'] = (c[0] + c[1] + c[2])/3.0", "m['ks'] = 0.2126*c[0] + 0.7152*c[1] + 0.0722*c[2]"),
+    ('kr texture ignored', 't12_ks_kr', 'a7',
+     "if m['kr_tex']:", 'if False:'),
 ]
 
 
@@ -57,11 +135,14 @@ def ppm(path):
 
 def main():
     ours_dir = sys.argv[1]
-    agreeing = 0
+    agreeing = ran = 0
     for what, scene, stage, text, broken in CONTROLS:
         assert text in SOURCE, f'{what}: design_ref.py no longer has {text!r}'
-        ref = {'__name__': 'control'}
+        ref = {'__name__': 'control', '__file__': os.path.join(HERE, 'design_ref.py')}
         exec(compile(SOURCE.replace(text, broken), f'control: {what}', 'exec'), ref)
+        if not os.path.exists(os.path.join(ours_dir, f'{scene}.{stage}.ppm')):
+            continue  # a scene of the shared folder's textures, not rendered without it
+        ran += 1
         s = ref['load'](os.path.join(HERE, 'scenes', scene + '.toml'))
         out = os.path.join(ours_dir, f'{scene}.{stage}.control.ppm')
         ref['write_ppm'](out, s, ref['render'](s, stage))
@@ -69,7 +150,8 @@ def main():
         off = sum(1 for p in range(w * h) if max(abs(a[3 * p + c] - b[3 * p + c]) for c in range(3)) > 1)
         agreeing += off == 0
         print(f'{what:62s} {scene}.{stage}: {off} of {w * h} pixels off by more than one level')
-    sys.exit(1 if agreeing else 0)
+    print(f'{ran} controls, {agreeing} agreeing')
+    sys.exit(1 if agreeing or not ran else 0)
 
 
 if __name__ == '__main__':

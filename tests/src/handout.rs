@@ -207,16 +207,15 @@ pub struct HandoutSummary {
     pub files: usize,
     /// Bodies replaced by `todo!`, by file (relative to the workspace).
     pub stripped: Vec<(PathBuf, usize)>,
-    /// Files of the tests crate left out because they need a later stage (or, up to
-    /// a6, would give the assignment away: the reference renderer's test).
+    /// Files of the tests crate left out because they need a later stage, or would
+    /// give the assignment away (the reference renderer's test).
     pub dropped: Vec<PathBuf>,
 }
 
 /// The independent reference renderer of `tests/tests/design_reference.rs` (its folder)
-/// solves a1's intersections, a2's shading, a5's shadows and mirrors and a6's
-/// refraction in Python: handouts up to a6's leave it and its test out.
+/// solves a1's intersections, a2's shading, a5's shadows and mirrors, a6's refraction
+/// and a7's textures in Python: no handout has it or its test.
 const DESIGN_REFERENCE: (&str, &str) = ("tests/design_reference", "tests/tests/design_reference.rs");
-const DESIGN_REFERENCE_SOLVES_UP_TO: usize = 6;
 
 /// Writes the handout of stage `stage` (1–7) of the workspace at `root` into `out`
 /// (which must not exist yet, or be empty).
@@ -238,9 +237,8 @@ pub fn write_handout(root: &Path, stage: usize, out: &Path) -> Result<HandoutSum
     // The tests crate: which of its files need a later stage.
     let tests_dir = root.join("tests");
     let mut dropped = tests_files_to_drop(&tests_dir, stage)?;
-    let reveals_the_assignment = stage <= DESIGN_REFERENCE_SOLVES_UP_TO;
     let reference_test = root.join(DESIGN_REFERENCE.1);
-    if reveals_the_assignment && reference_test.is_file() && !dropped.contains(&reference_test) {
+    if reference_test.is_file() && !dropped.contains(&reference_test) {
         dropped.push(reference_test);
     }
     let dropped_tests: Vec<String> = dropped
@@ -255,7 +253,7 @@ pub fn write_handout(root: &Path, stage: usize, out: &Path) -> Result<HandoutSum
         if later.contains(&first.as_str()) || dropped.contains(&path) {
             continue;
         }
-        if reveals_the_assignment && rel.starts_with(DESIGN_REFERENCE.0) {
+        if rel.starts_with(DESIGN_REFERENCE.0) {
             continue;
         }
         // A later stage's reference snapshots, or those of a dropped test file.

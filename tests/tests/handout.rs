@@ -113,7 +113,7 @@ fn handouts_leave_out_what_needs_later_stages() {
     assert!(dir.join("tests/tests/snapshots/a2_shading__a2_course_128.snap.png").is_file());
     assert!(!dir.join("tests/tests/snapshots/a4_antialias__a4_course_none_128.snap.png").exists());
     assert!(!dir.join("tests/src/bin/handout.rs").exists());
-    // The Python reference renderer solves a2, a5 and a6: not in a handout before a7.
+    // The Python reference renderer solves the assignments: in no handout.
     assert!(!dir.join("tests/design_reference").exists() && !dir.join("tests/tests/design_reference.rs").exists());
     let sah = std::fs::read_to_string(dir.join("a3-accel/src/build.rs")).unwrap();
     assert!(
