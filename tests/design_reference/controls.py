@@ -138,11 +138,11 @@ def main():
     agreeing = ran = 0
     for what, scene, stage, text, broken in CONTROLS:
         assert text in SOURCE, f'{what}: design_ref.py no longer has {text!r}'
+        if not os.path.exists(os.path.join(ours_dir, f'{scene}.{stage}.ppm')):
+            continue  # a scene the test did not render (the other test has it)
+        ran += 1
         ref = {'__name__': 'control', '__file__': os.path.join(HERE, 'design_ref.py')}
         exec(compile(SOURCE.replace(text, broken), f'control: {what}', 'exec'), ref)
-        if not os.path.exists(os.path.join(ours_dir, f'{scene}.{stage}.ppm')):
-            continue  # a scene of the shared folder's textures, not rendered without it
-        ran += 1
         s = ref['load'](os.path.join(HERE, 'scenes', scene + '.toml'))
         out = os.path.join(ours_dir, f'{scene}.{stage}.control.ppm')
         ref['write_ppm'](out, s, ref['render'](s, stage))
