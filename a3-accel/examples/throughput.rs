@@ -53,7 +53,9 @@
 //! `Bvh::nearest` with `NEAREST=1`), `ONLY=primary,close-up,random,shadow,shadow-rnd`
 //! (any of them), `THREADS=0` to skip the
 //! all-thread runs, `SERVE=1` to build and write the rays and then measure one round
-//! whenever asked on stdin (`Tracers::serve`; `tests/benches/peers.py` and `ab.py`).
+//! whenever asked on stdin (`Tracers::serve`; `tests/benches/peers.py` and `ab.py`),
+//! `NODE_TEST=sse` to test nodes with the baseline's SSE where the processor has AVX
+//! (`BvhOptions::avx`; the hits are the same).
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -407,7 +409,7 @@ fn main() -> Result<(), String> {
         p
     });
     for leaf_size in leaf_sizes {
-        let options = BvhOptions { leaf_size };
+        let options = BvhOptions { leaf_size, avx: std::env::var("NODE_TEST").as_deref() != Ok("sse") };
         let start = Instant::now();
         let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().map_err(|e| e.to_string())?;
         let bvh = one.install(|| Bvh::new(&scene, &options));
@@ -465,10 +467,11 @@ fn main() -> Result<(), String> {
             .collect();
 
         println!(
-            "leaf size {leaf_size}: build {build_1:.3} s on 1 thread, {build_n:.3} s on {}; {} wide nodes, {:.1} bytes/triangle",
+            "leaf size {leaf_size}: build {build_1:.3} s on 1 thread, {build_n:.3} s on {}; {} wide nodes, {:.1} bytes/triangle; nodes tested with {}",
             rayon::current_num_threads(),
             summary.nodes,
-            summary.bytes as f64 / triangles as f64
+            summary.bytes as f64 / triangles as f64,
+            bvh.node_test()
         );
         let kinds: [(&str, &[Ray], Query, &str); 5] = [
             ("primary", &primary, Query::Closest, "hit"),

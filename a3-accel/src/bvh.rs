@@ -20,9 +20,10 @@
 //! reused from ray to ray. The root's eight children are tested before the loop is
 //! set up, so a ray that meets none of them (a camera ray past the model) costs one
 //! node test and little else. At a wide node the eight child boxes are tested at once
-//! ([`Node8::hit`]); the ray goes on into the nearest child met and the others are
-//! pushed, to be skipped when popped if the ray has meanwhile found a hit nearer
-//! than where it would enter them. A leaf's triangles are tested four at a time by
+//! ([`Node8::hit`]; with AVX where the processor has it, [`crate::node_test`], for
+//! which the whole traversal is compiled a second time); the ray goes on into the
+//! nearest child met and the others are pushed, to be skipped when popped if the ray
+//! has meanwhile found a hit nearer than where it would enter them. A leaf's triangles are tested four at a time by
 //! [`crate::triangle4`] (a1's watertight test in SIMD lanes, bit for bit, with a1's
 //! own kernel for the rare lanes it leaves undecided), and the hits go through
 //! [`crate::closest`], which keeps the result exactly brute force's. An
@@ -57,7 +58,6 @@ use a1_casting::cone::Cone;
 use a1_casting::sphere::Sphere;
 use a1_casting::surface::{PrimitiveHit, resolve_with_vertices};
 use a1_casting::triangle::{self, TriangleHit, TriangleRay, has_zero_area};
-use common::glam::BVec4A;
 use common::math::{DVec3, Vec3, Vec3A, Vec4};
 use common::ray::{Hit, Ray};
 use common::render::Aggregate;
@@ -68,20 +68,24 @@ use common::transform::Transform;
 use crate::aabb::{Aabb, SlabRay};
 use crate::build::{self, MAX_DEPTH};
 use crate::closest::{Retest, Search, band};
+use crate::node_test::{Avx, ChildrenMet, NodeTest, Sse, Traversal};
 use crate::primitive::{PrimId, Primitive, Slot, shape_primitives};
 use crate::triangle4::{BlockLanes, BlockRay, TriangleBlock};
-use crate::wide::{ChildRef, Node8, WIDTH, WideRay, collapse};
+use crate::wide::{ChildRef, Node8, WIDTH, collapse};
 
 /// How the BVH is built.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct BvhOptions {
     /// Most primitives in one leaf (≥ 1).
     pub leaf_size: usize,
+    /// Test nodes with AVX where the processor has it and it pays ([`Avx::new`]; the
+    /// baseline SSE otherwise); both give the same hits, bit for bit.
+    pub avx: bool,
 }
 
 impl Default for BvhOptions {
     fn default() -> Self {
-        Self { leaf_size: 4 }
+        Self { leaf_size: 4, avx: true }
     }
 }
 
@@ -272,24 +276,31 @@ pub struct Instance {
 /// triangle tests' precomputations are made when first needed: the block test's at
 /// the first leaf with triangles (a ray that misses everything, or meets only
 /// spheres, never pays for it), a1's only for a lane the block test leaves to a1.
-struct LocalRay {
+struct LocalRay<T: NodeTest> {
+    test: T,
     ray: Ray,
-    wide: WideRay,
+    wide: T::Ray,
     block: Option<BlockRay>,
     triangle: Option<TriangleRay>,
 }
 
-impl LocalRay {
-    /// `ray` with its wide form.
+impl<T: NodeTest> LocalRay<T> {
+    /// `ray` with its form for the node test `test`.
     #[inline(always)]
-    fn new(ray: Ray) -> Self {
-        Self::with_wide(ray, WideRay::new(&SlabRay::new(&ray)))
+    fn new(ray: Ray, test: T) -> Self {
+        Self::with_wide(ray, test, test.ray(&SlabRay::new(&ray)))
     }
 
     /// `ray` with the wide form already made of it (for a root test that came first).
     #[inline(always)]
-    fn with_wide(ray: Ray, wide: WideRay) -> Self {
-        Self { ray, wide, block: None, triangle: None }
+    fn with_wide(ray: Ray, test: T, wide: T::Ray) -> Self {
+        Self { test, ray, wide, block: None, triangle: None }
+    }
+
+    /// Which of `node`'s children the ray meets up to `t_max`, and where it enters them.
+    #[inline(always)]
+    fn hit(&self, node: &Node8, t_max: f32) -> ChildrenMet {
+        self.test.hit(node, &self.wide, t_max)
     }
 
     /// The block test's form of the ray, made if not done yet.
@@ -336,6 +347,8 @@ pub struct Bvh<'s> {
     /// For rays with NaN or infinite components, whose hits are defined by what
     /// brute force does with them.
     brute_force: BruteForce<'s>,
+    /// The AVX node test, where the processor has it and the options allow it.
+    avx: Option<Avx>,
 }
 
 impl<'s> Bvh<'s> {
@@ -393,6 +406,7 @@ impl<'s> Bvh<'s> {
             object_trees,
             instances,
             brute_force: BruteForce::new(scene),
+            avx: if options.avx { Avx::new() } else { None },
         }
     }
 
@@ -401,6 +415,25 @@ impl<'s> Bvh<'s> {
     #[must_use]
     pub fn bounds(&self) -> Aabb {
         self.top.bounds
+    }
+
+    /// Which instructions test the nodes: `"AVX"` (eight lanes in one register) or
+    /// `"SSE"` (two groups of four), see [`crate::node_test`].
+    #[must_use]
+    pub fn node_test(&self) -> &'static str {
+        if self.avx.is_some() { "AVX" } else { "SSE" }
+    }
+
+    /// Runs `op` with the node test this BVH uses.
+    #[inline(always)]
+    fn with_node_test<O: Traversal<Avx> + Traversal<Sse, Output = <O as Traversal<Avx>>::Output>>(
+        &self,
+        op: O,
+    ) -> <O as Traversal<Avx>>::Output {
+        match self.avx {
+            Some(avx) => avx.enable(op),
+            None => Sse.enable(op),
+        }
     }
 
     /// Size and memory of the structure.
@@ -421,17 +454,44 @@ impl<'s> Bvh<'s> {
     /// Runs the search for `ray` (in world space) through the whole scene, from the
     /// children of the top-level root: `met` where the caller has tested them
     /// ([`Bvh::nearest_with_vertices`] does, for closest-hit rays), else they are
-    /// tested inside, in [`Bvh::traverse_top`].
+    /// tested inside, in [`Bvh::traverse_top`]. The node test's instructions are
+    /// enabled again inside the stack's `LocalKey::with`, which is not inlined: its
+    /// closure would be compiled without them.
     #[inline]
-    fn search<const ANY: bool>(&self, mut local: LocalRay, met: Option<RootMet<'_>>, search: &mut Search<'_>) -> bool {
+    fn search<const ANY: bool, T: NodeTest>(
+        &self,
+        ray: &mut LocalRay<T>,
+        met: Option<&RootMet<'_>>,
+        search: &mut Search<'_>,
+    ) -> bool {
+        let test = ray.test;
         STACK.with(|cell| match cell.try_borrow_mut() {
-            Ok(mut stack) => self.traverse_top::<ANY>(&mut local, met, search, &mut stack),
+            Ok(mut stack) => test.enable(TopSearch::<ANY, T> { bvh: self, ray, met, search, stack: &mut stack }),
             // Only if a search ran inside a search on this thread; never in practice.
             Err(_) => {
                 let mut stack = Box::new([(ChildRef::UNUSED, 0.0); STACK_SIZE]);
-                self.traverse_top::<ANY>(&mut local, met, search, &mut stack)
+                test.enable(TopSearch::<ANY, T> { bvh: self, ray, met, search, stack: &mut stack })
             }
         })
+    }
+
+    /// Traverses instance `inst`'s `tree` with `ray` (world space), carried into
+    /// object space exactly as brute force carries it. Out of line: the traversal is
+    /// recursive here, and enters [`NodeTest::enable`] anew.
+    #[inline(never)]
+    #[allow(clippy::too_many_arguments)]
+    fn search_instance<const ANY: bool, T: NodeTest>(
+        &self,
+        inst: &Instance,
+        tree: &Tree,
+        ray: &LocalRay<T>,
+        search: &mut Search<'_>,
+        stack: &mut Stack,
+        top: usize,
+    ) -> bool {
+        let test = ray.test;
+        let ray = inst.transform.as_ref().map_or(ray.ray, |t| t.ray_to_object(&ray.ray));
+        test.enable(InstanceSearch::<ANY> { bvh: self, tree, ray, object: inst.object, search, stack, top })
     }
 
     /// [`Bvh::traverse`] of the top-level tree, with the root's children met first
@@ -439,36 +499,39 @@ impl<'s> Bvh<'s> {
     /// first goes on top of the others, to be popped first, and the traversal loop
     /// takes it from there, without the root's entry on the stack.
     #[inline(always)]
-    fn traverse_top<const ANY: bool>(
+    fn traverse_top<const ANY: bool, T: NodeTest>(
         &self,
-        ray: &mut LocalRay,
-        met: Option<RootMet<'_>>,
+        ray: &mut LocalRay<T>,
+        met: Option<&RootMet<'_>>,
         search: &mut Search<'_>,
         stack: &mut Stack,
     ) -> bool {
         let tree = &self.top;
         let met = match (met, tree.wide_root()) {
-            (Some(met), _) => met,
-            (None, Some(root)) => match RootMet::test(root, &ray.wide, search.cull_distance(), search.stats) {
-                Some(met) => met,
-                None => return false,
-            },
-            (None, None) => return self.traverse::<ANY>(tree, ray, None, search, stack, 0),
+            (Some(met), _) => *met,
+            (None, Some(root)) => {
+                match RootMet::test(root, ray.test, &ray.wide, search.cull_distance(), search.stats) {
+                    Some(met) => met,
+                    None => return false,
+                }
+            }
+            (None, None) => return self.traverse::<ANY, T>(tree, ray, None, search, stack, 0),
         };
-        let Some((top, next)) = next_children::<ANY>(stack, 0, met.mask, met.met, met.t, met.children) else {
+        let Some((top, next)) = next_children::<ANY>(stack, 0, met.met, met.children) else {
             return false;
         };
         stack[top & STACK_MASK] = (next, 0.0);
-        self.visit::<ANY>(tree, ray, None, search, stack, 0, top + 1)
+        self.visit::<ANY, T>(tree, ray, None, search, stack, 0, top + 1)
     }
 
     /// Traverses `tree` with `ray` (in the tree's space); `object` names the object of
     /// every primitive when the tree is an instance's. Returns true when an any-hit
     /// query found its hit.
-    fn traverse<const ANY: bool>(
+    #[inline(always)]
+    fn traverse<const ANY: bool, T: NodeTest>(
         &self,
         tree: &Tree,
-        ray: &mut LocalRay,
+        ray: &mut LocalRay<T>,
         object: Option<u32>,
         search: &mut Search<'_>,
         stack: &mut Stack,
@@ -477,23 +540,24 @@ impl<'s> Bvh<'s> {
         // This tree's entries sit above `base`, those of the tree that led here.
         if tree.root.is_leaf() {
             search.stats.nodes_visited += 1;
-            match tree.bounds.hit(&ray.wide.slab(), search.cull_distance()) {
+            match tree.bounds.hit(&ray.test.slab(&ray.wide), search.cull_distance()) {
                 Some(t) => stack[base & STACK_MASK] = (tree.root, t),
                 None => return false,
             }
         } else {
             stack[base & STACK_MASK] = (tree.root, 0.0);
         }
-        self.visit::<ANY>(tree, ray, object, search, stack, base, base + 1)
+        self.visit::<ANY, T>(tree, ray, object, search, stack, base, base + 1)
     }
 
     /// The traversal loop of [`Bvh::traverse`]: visits what the stack holds between
     /// `base` and `top`, and what the ray meets below it.
     #[allow(clippy::too_many_arguments)]
-    fn visit<const ANY: bool>(
+    #[inline(always)]
+    fn visit<const ANY: bool, T: NodeTest>(
         &self,
         tree: &Tree,
-        ray: &mut LocalRay,
+        ray: &mut LocalRay<T>,
         object: Option<u32>,
         search: &mut Search<'_>,
         stack: &mut Stack,
@@ -517,13 +581,14 @@ impl<'s> Bvh<'s> {
                 while !node.is_leaf() {
                     nodes += 1;
                     let n = &tree.nodes[node.index as usize];
-                    let (met, t) = n.hit(&ray.wide, search.cull_distance());
-                    (top, node) = match next_children::<ANY>(stack, top, lanes_met(met), met, t, &n.children) {
+                    let met = ray.hit(n, search.cull_distance());
+                    (top, node) = match next_children::<ANY>(stack, top, met, &n.children) {
                         Some(next) => next,
                         None => break,
                     };
                 }
-                if node.is_leaf() && self.visit_leaf::<ANY>(tree, node, ray, object, search, stack, top, &mut tests) {
+                if node.is_leaf() && self.visit_leaf::<ANY, T>(tree, node, ray, object, search, stack, top, &mut tests)
+                {
                     break 'visit true;
                 }
             }
@@ -540,11 +605,11 @@ impl<'s> Bvh<'s> {
     /// returns true when an any-hit query found its hit.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    fn visit_leaf<const ANY: bool>(
+    fn visit_leaf<const ANY: bool, T: NodeTest>(
         &self,
         tree: &Tree,
         node: ChildRef,
-        ray: &mut LocalRay,
+        ray: &mut LocalRay<T>,
         object: Option<u32>,
         search: &mut Search<'_>,
         stack: &mut Stack,
@@ -599,7 +664,7 @@ impl<'s> Bvh<'s> {
                 let lane = others.trailing_zeros() as usize;
                 others &= others - 1;
                 let slot = tree.slots.get(first_slot + lane).copied().unwrap_or(Slot::Empty);
-                if self.test_other::<ANY>(tree, slot, id(lane), ray, search, stack, top) && ANY {
+                if self.test_other::<ANY, T>(tree, slot, id(lane), ray, search, stack, top) && ANY {
                     return true;
                 }
             }
@@ -613,10 +678,10 @@ impl<'s> Bvh<'s> {
     /// can be trusted with such a ray: NaN slabs are dropped, so every slot, the
     /// unused ones too, would be "met"; here [`ChildRef::UNUSED`] marks them. Rare, so
     /// a `Vec` is its stack.
-    fn scan<const ANY: bool>(
+    fn scan<const ANY: bool, T: NodeTest>(
         &self,
         tree: &Tree,
-        ray: &mut LocalRay,
+        ray: &mut LocalRay<T>,
         object: Option<u32>,
         search: &mut Search<'_>,
         stack: &mut Stack,
@@ -625,7 +690,7 @@ impl<'s> Bvh<'s> {
         let (mut pending, mut tests, mut blocked) = (vec![tree.root], 0, false);
         while let Some(node) = pending.pop() {
             if node.is_leaf() {
-                if self.visit_leaf::<ANY>(tree, node, ray, object, search, stack, top, &mut tests) {
+                if self.visit_leaf::<ANY, T>(tree, node, ray, object, search, stack, top, &mut tests) {
                     blocked = true;
                     break;
                 }
@@ -641,12 +706,13 @@ impl<'s> Bvh<'s> {
     /// Tests a primitive that is not a triangle; returns true when it blocks the ray
     /// (any-hit) or an any-hit query below it (in an instance) found its hit.
     #[allow(clippy::too_many_arguments)]
-    fn test_other<const ANY: bool>(
+    #[inline(always)]
+    fn test_other<const ANY: bool, T: NodeTest>(
         &self,
         tree: &Tree,
         slot: Slot,
         id: PrimId,
-        ray: &mut LocalRay,
+        ray: &mut LocalRay<T>,
         search: &mut Search<'_>,
         stack: &mut Stack,
         top: usize,
@@ -664,16 +730,103 @@ impl<'s> Bvh<'s> {
             Slot::Instance(i) => {
                 let Some(inst) = self.instances.get(i as usize) else { return false };
                 let Some(tree) = self.object_trees.get(inst.tree as usize) else { return false };
-                // Into object space exactly as brute force does it.
-                let mut local = LocalRay::new(inst.transform.as_ref().map_or(ray.ray, |t| t.ray_to_object(&ray.ray)));
-                if !is_finite(&local.ray, search.t_max()) {
-                    return self.scan::<ANY>(tree, &mut local, Some(inst.object), search, stack, top);
-                }
-                return self.traverse::<ANY>(tree, &mut local, Some(inst.object), search, stack, top);
+                return self.search_instance::<ANY, T>(inst, tree, ray, search, stack, top);
             }
             Slot::Triangle | Slot::Empty => {}
         }
         false
+    }
+}
+
+/// The closest-hit query of [`Bvh::nearest_with_vertices`], run by a [`NodeTest`].
+struct Nearest<'a, 's> {
+    bvh: &'a Bvh<'s>,
+    ray: &'a Ray,
+    t_max: f32,
+    stats: &'a mut RayStats,
+}
+
+impl<T: NodeTest> Traversal<T> for Nearest<'_, '_> {
+    type Output = Option<(PrimitiveHit, Option<[Vec3; 3]>)>;
+
+    #[inline(always)]
+    fn run(self, test: T) -> Self::Output {
+        let Self { bvh, ray, t_max, stats } = self;
+        let wide = test.ray(&SlabRay::new(ray));
+        let met = match bvh.top.wide_root() {
+            Some(root) => Some(RootMet::test(root, test, &wide, band(t_max), stats)?),
+            None => None,
+        };
+        let mut search = Search::new(t_max, stats);
+        bvh.search::<false, T>(&mut LocalRay::with_wide(*ray, test, wide), met.as_ref(), &mut search);
+        search.result()
+    }
+}
+
+/// The any-hit query of [`Aggregate::occluded`], run by a [`NodeTest`].
+struct Occluded<'a, 's> {
+    bvh: &'a Bvh<'s>,
+    ray: &'a Ray,
+    t_max: f32,
+    stats: &'a mut RayStats,
+}
+
+impl<T: NodeTest> Traversal<T> for Occluded<'_, '_> {
+    type Output = bool;
+
+    #[inline(always)]
+    fn run(self, test: T) -> bool {
+        // A shadow ray starts on a surface, inside the root's box, and goes on: it
+        // meets the root's children inside, where it pays nothing to hand them over.
+        let mut search = Search::new(self.t_max, self.stats);
+        self.bvh.search::<true, T>(&mut LocalRay::new(*self.ray, test), None, &mut search)
+    }
+}
+
+/// The search of the whole scene from the top-level root ([`Bvh::traverse_top`]),
+/// run by a [`NodeTest`] on the thread's stack. Only references: what crosses into
+/// [`NodeTest::enable`] is copied there (a ray by value was a `memmove` a ray).
+struct TopSearch<'a, 's, 'r, const ANY: bool, T: NodeTest> {
+    bvh: &'a Bvh<'s>,
+    ray: &'a mut LocalRay<T>,
+    met: Option<&'a RootMet<'a>>,
+    search: &'a mut Search<'r>,
+    stack: &'a mut Stack,
+}
+
+impl<const ANY: bool, T: NodeTest> Traversal<T> for TopSearch<'_, '_, '_, ANY, T> {
+    type Output = bool;
+
+    #[inline(always)]
+    fn run(self, _: T) -> bool {
+        let Self { bvh, ray, met, search, stack } = self;
+        bvh.traverse_top::<ANY, T>(ray, met, search, stack)
+    }
+}
+
+/// The search of an instance's tree, with the ray in its object space, run by a
+/// [`NodeTest`].
+struct InstanceSearch<'a, 's, 'r, const ANY: bool> {
+    bvh: &'a Bvh<'s>,
+    tree: &'a Tree,
+    ray: Ray,
+    object: u32,
+    search: &'a mut Search<'r>,
+    stack: &'a mut Stack,
+    top: usize,
+}
+
+impl<T: NodeTest, const ANY: bool> Traversal<T> for InstanceSearch<'_, '_, '_, ANY> {
+    type Output = bool;
+
+    #[inline(always)]
+    fn run(self, test: T) -> bool {
+        let Self { bvh, tree, ray, object, search, stack, top } = self;
+        let mut ray = LocalRay::new(ray, test);
+        if !is_finite(&ray.ray, search.t_max()) {
+            return bvh.scan::<ANY, T>(tree, &mut ray, Some(object), search, stack, top);
+        }
+        bvh.traverse::<ANY, T>(tree, &mut ray, Some(object), search, stack, top)
     }
 }
 
@@ -725,35 +878,24 @@ const LANES_SET: [u8; 16] = [0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4];
 
 /// The children of a tree's root a ray meets ([`Node8::hit`]), tested before the
 /// traversal loop is set up.
+#[derive(Clone, Copy)]
 struct RootMet<'t> {
     children: &'t [ChildRef; WIDTH],
-    /// [`lanes_met`] of `met`, kept from the test that had to make it anyway.
-    mask: u32,
-    met: [BVec4A; 2],
-    t: [Vec4; 2],
+    met: ChildrenMet,
 }
 
 impl<'t> RootMet<'t> {
-    /// The children of `root` that `ray` meets up to `t_max`, or `None` when it meets
-    /// none (the root counts in `stats` as a node visited either way).
+    /// The children of `root` that `ray` meets up to `t_max` (node test `test`), or
+    /// `None` when it meets none (the root counts in `stats` as a node visited either way).
     #[inline(always)]
-    fn test(root: &'t Node8, ray: &WideRay, t_max: f32, stats: &mut RayStats) -> Option<Self> {
+    fn test<T: NodeTest>(root: &'t Node8, test: T, ray: &T::Ray, t_max: f32, stats: &mut RayStats) -> Option<Self> {
         stats.nodes_visited += 1;
-        let (met, t) = root.hit(ray, t_max);
-        let mask = lanes_met(met);
-        (mask != 0).then_some(Self { children: &root.children, mask, met, t })
+        let met = test.hit(root, ray, t_max);
+        (met.mask != 0).then_some(Self { children: &root.children, met })
     }
 }
 
-/// The children met, one bit each (children 0–3, then 4–7), from a node test's lane masks.
-#[inline(always)]
-fn lanes_met(met: [BVec4A; 2]) -> u32 {
-    (met[0].bitmask() | met[1].bitmask() << 4) & 0xff
-}
-
-/// Where the ray goes from a node whose children `met` it (`mask`: [`lanes_met`] of
-/// `met`, made by the caller: the root's test has it already, and recomputing it here
-/// cost 2–7 instructions a ray; entry distances `t`):
+/// Where the ray goes from a node whose children `met` it:
 /// `None` when it meets none, else the nearest child and the new top of the stack,
 /// with the others pushed. One child met (the most common case deep in the tree)
 /// needs no stack; two are ordered by one comparison. Three or more are sorted
@@ -771,11 +913,10 @@ fn lanes_met(met: [BVec4A; 2]) -> u32 {
 fn next_children<const ANY: bool>(
     stack: &mut Stack,
     top: usize,
-    mask: u32,
-    met: [BVec4A; 2],
-    t: [Vec4; 2],
+    met: ChildrenMet,
     children: &[ChildRef; WIDTH],
 ) -> Option<(usize, ChildRef)> {
+    let mask = met.mask;
     if mask == 0 {
         return None;
     }
@@ -784,7 +925,7 @@ fn next_children<const ANY: bool>(
     if rest == 0 {
         return Some((top, children[first]));
     }
-    let td = entry_distances(t);
+    let td = entry_distances(met.t);
     if rest & (rest - 1) == 0 {
         let second = rest.trailing_zeros() as usize & 7;
         // `next` is entered now, `later` pushed: nearest first, or farthest for any-hit.
@@ -793,7 +934,7 @@ fn next_children<const ANY: bool>(
         return Some((top + 1, children[next]));
     }
     if ANY {
-        return Some(push_farthest_first(stack, top, mask, met, t, children));
+        return Some(push_farthest_first(stack, top, met, children));
     }
     let mut order = [0usize; WIDTH];
     let mut n = 0;
@@ -824,7 +965,7 @@ fn entry_distances(t: [Vec4; 2]) -> [f32; WIDTH] {
     [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]]
 }
 
-/// Of the children met (`met`, the bits of `mask`, with entry distances `t`), returns the
+/// Of the children `met`, returns the
 /// farthest and pushes the others above `top`; returns the new top too (an any-hit
 /// query's order, see [`next_children`]). Without branches: the farthest is found by
 /// a SIMD maximum, and child i of the others goes to slot `top + (others before i)`
@@ -834,12 +975,11 @@ fn entry_distances(t: [Vec4; 2]) -> [f32; WIDTH] {
 fn push_farthest_first(
     stack: &mut Stack,
     top: usize,
-    mask: u32,
-    met: [BVec4A; 2],
-    t: [Vec4; 2],
+    met: ChildrenMet,
     children: &[ChildRef; WIDTH],
 ) -> (usize, ChildRef) {
-    let masked = [Vec4::select(met[0], t[0], Vec4::NEG_INFINITY), Vec4::select(met[1], t[1], Vec4::NEG_INFINITY)];
+    let (mask, lanes, t) = (met.mask, met.lanes, met.t);
+    let masked = [Vec4::select(lanes[0], t[0], Vec4::NEG_INFINITY), Vec4::select(lanes[1], t[1], Vec4::NEG_INFINITY)];
     let farthest = Vec4::splat(masked[0].max(masked[1]).max_element());
     let at_farthest = masked[0].cmpeq(farthest).bitmask() | masked[1].cmpeq(farthest).bitmask() << 4;
     let farthest = (at_farthest & mask).trailing_zeros() as usize & 7;
@@ -932,14 +1072,7 @@ impl Bvh<'_> {
         if self.top.is_empty() {
             return None;
         }
-        let wide = WideRay::new(&SlabRay::new(ray));
-        let met = match self.top.wide_root() {
-            Some(root) => Some(RootMet::test(root, &wide, band(t_max), stats)?),
-            None => None,
-        };
-        let mut search = Search::new(t_max, stats);
-        self.search::<false>(LocalRay::with_wide(*ray, wide), met, &mut search);
-        search.result()
+        self.with_node_test(Nearest { bvh: self, ray, t_max, stats })
     }
 }
 
@@ -956,16 +1089,14 @@ impl Aggregate for Bvh<'_> {
         if self.top.is_empty() {
             return false;
         }
-        // A shadow ray starts on a surface, inside the root's box, and goes on: it
-        // meets the root's children inside, where it pays nothing to hand them over.
-        let mut search = Search::new(t_max, stats);
-        self.search::<true>(LocalRay::new(*ray), None, &mut search)
+        self.with_node_test(Occluded { bvh: self, ray, t_max, stats })
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use common::glam::BVec4A;
 
     #[test]
     fn lanes_set_counts_the_bits() {
@@ -996,9 +1127,9 @@ mod tests {
             for any in [false, true] {
                 let base = 7;
                 let next = if any {
-                    next_children::<true>(&mut stack, base, lanes_met(met), met, t, &children)
+                    next_children::<true>(&mut stack, base, ChildrenMet::of_lanes(met, t), &children)
                 } else {
-                    next_children::<false>(&mut stack, base, lanes_met(met), met, t, &children)
+                    next_children::<false>(&mut stack, base, ChildrenMet::of_lanes(met, t), &children)
                 };
                 let Some((top, entered)) = next else {
                     assert_eq!(mask, 0);

@@ -5,6 +5,8 @@
 //! * [`primitive`]: the flattened list of everything a ray can be tested against;
 //! * [`build`]: the binned surface-area-heuristic (SAH) build, in parallel;
 //! * [`wide`]: the 8-wide node layout traversal uses (four boxes per SIMD test, two tests a node);
+//! * [`node_test`]: the same node test with AVX, eight boxes in one register, where the
+//!   processor has it (chosen at run time, without `unsafe`);
 //! * [`triangle4`]: a1's watertight triangle test on four triangles at once, bit for bit;
 //! * [`closest`]: keeping the closest hit so that it is *exactly* brute force's;
 //! * [`bvh`]: the two-level BVH — instancing of shared and transformed meshes,
@@ -27,6 +29,7 @@ pub mod aabb;
 pub mod build;
 pub mod bvh;
 pub mod closest;
+pub mod node_test;
 pub mod primitive;
 #[cfg(test)]
 mod test_rng;
@@ -127,7 +130,10 @@ impl AccelFlags {
     /// The [`AccelOptions`] these flags ask for.
     #[must_use]
     pub fn options(&self) -> AccelOptions {
-        AccelOptions { kind: self.accel, bvh: BvhOptions { leaf_size: usize::from(self.leaf_size.max(1)) } }
+        AccelOptions {
+            kind: self.accel,
+            bvh: BvhOptions { leaf_size: usize::from(self.leaf_size.max(1)), ..BvhOptions::default() },
+        }
     }
 }
 

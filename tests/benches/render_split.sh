@@ -38,10 +38,11 @@ for run in $(seq "${RUNS:-3}"); do
     python3 - "$data/report" "$run" <<'PY'
 import re, sys
 traversal_fns = ("Bvh::traverse", "Bvh::visit", "Bvh::nearest", "Aggregate>::intersect", "resolve_with_vertices",
-                 "test_triangle", "LocalKey", "call_once", "Search")
+                 "V3::vectorize", "test_triangle", "LocalKey", "call_once", "Search")
 # Outside the render pass: the mesh's loading, the BVH's build, the rays made up front.
 outside = ("build", "tobj", "obj::", "memchr", "from_str", "CharSearcher", "SpecFromIter", "memmove",
-           "render_rate::main", "dec2flt", "Lines", "_int_free", "malloc")
+           "render_rate::main", "dec2flt", "Lines", "_int_free", "malloc",
+           "wide::convert", "Primitive::bounds", "try_map", "from_utf8", "Mesh::bounds")
 traversal, rest, by_fn = 0, 0, {}
 for line in open(sys.argv[1]):
     m = re.match(r"\s*[\d.]+%\s+(\d+)\s+\[.\]\s+(.*)", line)

@@ -95,8 +95,9 @@ fn assert_bvh_matches_brute_force(name: &str, scene: &Scene, count: usize, leaf_
     let expected: Vec<(Option<Hit>, bool)> =
         rays.iter().map(|(r, t)| (brute.intersect(r, *t, &mut stats), brute.occluded(r, *t, &mut stats))).collect();
     let hits = expected.iter().filter(|e| e.0.is_some()).count();
-    for &leaf_size in leaf_sizes {
-        let bvh = Bvh::new(scene, &BvhOptions { leaf_size });
+    // Each leaf size with the node test the processor allows (AVX here) and with SSE.
+    for (leaf_size, avx) in leaf_sizes.iter().flat_map(|&l| [(l, true), (l, false)]) {
+        let bvh = Bvh::new(scene, &BvhOptions { leaf_size, avx });
         let mut bad = Vec::new();
         for (i, ((ray, t_max), (want, want_blocked))) in rays.iter().zip(&expected).enumerate() {
             let got = bvh.intersect(ray, *t_max, &mut stats);
@@ -114,7 +115,8 @@ fn assert_bvh_matches_brute_force(name: &str, scene: &Scene, count: usize, leaf_
         }
         assert!(
             bad.is_empty(),
-            "{name}, leaf size {leaf_size}: {} of {} rays differ, e.g.\n{}",
+            "{name}, leaf size {leaf_size}, {} nodes: {} of {} rays differ, e.g.\n{}",
+            bvh.node_test(),
             bad.len(),
             rays.len(),
             bad[..bad.len().min(5)].join("\n")
@@ -195,7 +197,10 @@ fn bvh_matches_brute_force_where_primitives_tie() {
     let mut scene = looking_down_z(32);
     scene.objects = objects;
     let brute = BruteForce::new(&scene);
-    let bvhs: Vec<Bvh<'_>> = LEAF_SIZES.iter().map(|&leaf_size| Bvh::new(&scene, &BvhOptions { leaf_size })).collect();
+    let bvhs: Vec<Bvh<'_>> = LEAF_SIZES
+        .iter()
+        .map(|&leaf_size| Bvh::new(&scene, &BvhOptions { leaf_size, ..BvhOptions::default() }))
+        .collect();
     let mut stats = RayStats::default();
     let mut hits = 0;
     for i in 0..30_000u64 {
@@ -250,7 +255,7 @@ fn degenerate_rays_do_not_panic() {
 }
 
 fn render(scene: &Scene, kind: AccelKind, leaf_size: usize) -> (Image, RayStats) {
-    let accel = AccelOptions { kind, bvh: BvhOptions { leaf_size } };
+    let accel = AccelOptions { kind, bvh: BvhOptions { leaf_size, ..BvhOptions::default() } };
     let out = a3_accel::render(scene, 1, &accel, &RenderOptions::default()).unwrap().output;
     assert_eq!(out.stats.non_finite_samples, 0);
     (out.image, out.stats)
@@ -321,7 +326,7 @@ fn zero_area_triangles_are_left_out_and_never_hit() {
     let brute = BruteForce::new(&scene);
     let mut stats = RayStats::default();
     for leaf_size in LEAF_SIZES {
-        let bvh = Bvh::new(&scene, &BvhOptions { leaf_size });
+        let bvh = Bvh::new(&scene, &BvhOptions { leaf_size, ..BvhOptions::default() });
         assert_eq!(bvh.summary().top_primitives, 1, "leaf size {leaf_size}");
         let mut hits = 0;
         for i in 0..2000u64 {
@@ -361,7 +366,7 @@ fn sphere_at(x: f32) -> Object {
 fn statistics_are_exact_on_a_tiny_scene() {
     let mut scene = looking_down_z(16);
     scene.objects = vec![sphere_at(-2.0), sphere_at(2.0)];
-    let bvh = Bvh::new(&scene, &BvhOptions { leaf_size: 1 });
+    let bvh = Bvh::new(&scene, &BvhOptions { leaf_size: 1, ..BvhOptions::default() });
     assert_eq!(bvh.summary().nodes, 1);
     let count = |ray: Ray, any: bool| {
         let mut s = RayStats::default();

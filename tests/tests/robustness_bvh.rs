@@ -29,7 +29,8 @@
 //!   miss* is a ray whose f64 entry distance is not after its exit distance (within
 //!   10⁻⁹ relative, which only makes the reference stricter) that the f32 test
 //!   rejects. Threshold **0 false misses** for [`Aabb::hit`] and for the 8-wide
-//!   [`Node8::hit`] of the traversal; rays with ±∞ or NaN components must not panic.
+//!   [`Node8::hit`] of the traversal (SSE, and AVX where the processor has it); rays
+//!   with ±∞ or NaN components must not panic.
 //!   Negative control: the naive slab test (no `1 + 2γ` factor, near plane by
 //!   `d ≥ 0`, NaN-propagating min/max) misses several per cent.
 //! * **T7b, BVH ≡ brute force.** `tests/tests/a3_accel.rs` already checks that the
@@ -52,10 +53,10 @@ use std::sync::Arc;
 use a1_casting::brute_force::BruteForce;
 use a1_casting::triangle::{self, TriangleRay};
 use a3_accel::aabb::{Aabb, SlabRay};
-use a3_accel::wide::{ChildRef, Node8, WIDTH, WideRay};
+use a3_accel::node_test::{Avx, NodeTest, Sse};
+use a3_accel::wide::{ChildRef, Node8, WIDTH};
 use a3_accel::{Bvh, BvhOptions};
 use common::camera::Camera;
-use common::glam::BVec4A;
 use common::math::{DVec3, Vec3};
 use common::ray::{Hit, Ray};
 use common::render::Aggregate;
@@ -104,13 +105,15 @@ impl NaiveBoxedTriangles {
     }
 }
 
-/// One T1 mesh through the BVH (leaf sizes 1 and 4), then the negative control.
+/// One T1 mesh through the BVH (leaf sizes 1 and 4, both node tests), then the negative control.
 fn t1_bvh(mesh_name: &str, radius: f64, center: DVec3, seed: u64) -> (usize, usize) {
     let mesh = icosphere(radius, center);
     let scene = mesh_scene(mesh.clone());
     let (edge, vertex) = aimed_rays(&mesh, radius, center, (EDGE_RAYS, VERTEX_RAYS), seed);
-    for leaf_size in [1, 4] {
-        let bvh = Bvh::new(&scene, &BvhOptions { leaf_size });
+    // Leaf sizes 1 and 4 with the node test the processor allows (AVX here), 4 with SSE too.
+    for (leaf_size, avx) in [(1, true), (4, true), (4, false)] {
+        let bvh = Bvh::new(&scene, &BvhOptions { leaf_size, avx });
+        let leaf_size = format!("{leaf_size} ({})", bvh.node_test());
         let (e, v) = (count_fall_through(&bvh, &edge), count_fall_through(&bvh, &vertex));
         eprintln!(
             "T1 {mesh_name}, BVH leaf size {leaf_size}: fall-through {e}/{} edge rays, {v}/{} vertex rays",
@@ -271,9 +274,19 @@ fn node_of(boxes: [Aabb; WIDTH]) -> Node8 {
     node
 }
 
-/// The lane mask of [`Node8::hit`] as bits, child i in bit i.
-fn met_bits(met: [BVec4A; 2]) -> u32 {
-    met[0].bitmask() | met[1].bitmask() << 4
+/// The children of `node` the ray meets below `t_max` ([`Node8::hit`]), child i in
+/// bit i: the SSE test's answer, which the AVX test, wherever the processor has it,
+/// must give too, with the same entry distances to the bit.
+fn met_bits(node: &Node8, slab: &SlabRay, t_max: f32) -> u32 {
+    let sse = Sse.hit(node, &Sse.ray(slab), t_max);
+    if let Some(avx) = Avx::available() {
+        let got = avx.hit(node, &avx.ray(slab), t_max);
+        let bits = |m: &a3_accel::node_test::ChildrenMet| {
+            (0..WIDTH).filter(|&i| m.mask >> i & 1 == 1).map(|i| m.t[i / 4][i % 4].to_bits()).collect::<Vec<_>>()
+        };
+        assert_eq!((got.mask, bits(&got)), (sse.mask, bits(&sse)), "the AVX node test differs: {slab:?} t_max {t_max}");
+    }
+    sse.mask
 }
 
 #[derive(Debug, Default)]
@@ -382,8 +395,7 @@ fn slab_counts(cases: usize, seed: u64) -> SlabCounts {
         let slot = i % WIDTH;
         let mut boxes = [0; WIDTH].map(|_| random_box(&mut rng, scale, offset, false));
         boxes[slot] = b;
-        let (met, _) = node_of(boxes).hit(&WideRay::new(&slab), f32::INFINITY);
-        c.wide_misses += usize::from(met_bits(met) >> slot & 1 == 0);
+        c.wide_misses += usize::from(met_bits(&node_of(boxes), &slab, f32::INFINITY) >> slot & 1 == 0);
         let naive_miss = !slab_hit_naive(&b, &ray, f32::INFINITY);
         c.naive_misses += usize::from(naive_miss);
         if (i / 10) % 4 < 2 {
@@ -429,7 +441,7 @@ fn t7_negative_zero_and_face_plane_rays() {
     for ray in [straight, in_face] {
         let slab = SlabRay::new(&ray);
         assert_eq!(unit.hit(&slab, f32::INFINITY), Some(5.0), "{ray:?}");
-        assert_eq!(met_bits(node.hit(&WideRay::new(&slab), f32::INFINITY).0), 0b0001, "{ray:?}");
+        assert_eq!(met_bits(&node, &slab, f32::INFINITY), 0b0001, "{ray:?}");
     }
     assert!(!slab_hit_naive(&unit, &straight, f32::INFINITY), "−0.0 with `d ≥ 0`: the naive test misses");
     assert!(!slab_hit_naive(&unit, &in_face, f32::INFINITY), "0·∞ = NaN: the naive test misses");
@@ -451,10 +463,10 @@ fn t7_infinite_and_nan_components_are_safe() {
                     let slab = SlabRay::new(&Ray::new(o, d));
                     for t_max in [f32::INFINITY, 1.0, 0.0] {
                         let scalar = b.hit(&slab, t_max);
-                        let (met, _) = node.hit(&WideRay::new(&slab), t_max);
+                        let met = met_bits(&node, &slab, t_max);
                         if b.contains(o) && !d.is_nan() {
                             checked += 1;
-                            assert!(scalar.is_some() && met_bits(met) == 0xff, "{o:?} {d:?} {t_max}: origin inside");
+                            assert!(scalar.is_some() && met == 0xff, "{o:?} {d:?} {t_max}: origin inside");
                         }
                         if let Some(t) = scalar {
                             assert!(!t.is_nan(), "{o:?} {d:?}: NaN entry distance");
@@ -568,8 +580,9 @@ fn t7b(name: &str, scene: &Scene, count: usize, seed: u64) -> (usize, usize) {
     let mut stats = RayStats::default();
     let expected: Vec<Option<Hit>> = rays.iter().map(|r| brute.intersect(r, f32::INFINITY, &mut stats)).collect();
     let hits = expected.iter().filter(|h| h.is_some()).count();
-    for leaf_size in [1, 4] {
-        let bvh = Bvh::new(scene, &BvhOptions { leaf_size });
+    for (leaf_size, avx) in [(1, true), (4, true), (4, false)] {
+        let bvh = Bvh::new(scene, &BvhOptions { leaf_size, avx });
+        let leaf_size = format!("{leaf_size} ({})", bvh.node_test());
         let bad: Vec<usize> = (0..rays.len())
             .filter(|&i| key(&bvh.intersect(&rays[i], f32::INFINITY, &mut stats)) != key(&expected[i]))
             .collect();
