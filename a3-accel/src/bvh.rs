@@ -151,6 +151,16 @@ thread_local! {
     static STACK: RefCell<Stack> = const { RefCell::new([(ChildRef::UNUSED, 0.0); STACK_SIZE]) };
 }
 
+/// Runs `f` with this thread's traversal stack, or a new one if a search is already
+/// running on this thread (never in practice).
+#[inline(always)]
+fn with_stack<R>(f: impl FnOnce(&mut Stack) -> R) -> R {
+    STACK.with(|cell| match cell.try_borrow_mut() {
+        Ok(mut stack) => f(&mut stack),
+        Err(_) => f(&mut Box::new([(ChildRef::UNUSED, 0.0); STACK_SIZE])),
+    })
+}
+
 impl Tree {
     /// Builds the tree over `items` (primitive, where it came from, its bounds).
     #[must_use]
@@ -465,14 +475,7 @@ impl<'s> Bvh<'s> {
         search: &mut Search<'_>,
     ) -> bool {
         let test = ray.test;
-        STACK.with(|cell| match cell.try_borrow_mut() {
-            Ok(mut stack) => test.enable(TopSearch::<ANY, T> { bvh: self, ray, met, search, stack: &mut stack }),
-            // Only if a search ran inside a search on this thread; never in practice.
-            Err(_) => {
-                let mut stack = Box::new([(ChildRef::UNUSED, 0.0); STACK_SIZE]);
-                test.enable(TopSearch::<ANY, T> { bvh: self, ray, met, search, stack: &mut stack })
-            }
-        })
+        with_stack(|stack| test.enable(TopSearch::<ANY, T> { bvh: self, ray, met, search, stack }))
     }
 
     /// Traverses instance `inst`'s `tree` with `ray` (world space), carried into
@@ -763,12 +766,16 @@ impl<T: NodeTest> Traversal<T> for Nearest<'_, '_> {
     }
 }
 
-/// The any-hit query of [`Aggregate::occluded`], run by a [`NodeTest`].
+/// The any-hit query of [`Aggregate::occluded`], run by a [`NodeTest`] on the stack
+/// it is given: a shadow ray always searches, so it takes the thread's stack before
+/// the node test's instructions are enabled, and enables them once (a closest-hit
+/// ray tests the root first, and takes the stack only if it meets a child).
 struct Occluded<'a, 's> {
     bvh: &'a Bvh<'s>,
     ray: &'a Ray,
     t_max: f32,
     stats: &'a mut RayStats,
+    stack: &'a mut Stack,
 }
 
 impl<T: NodeTest> Traversal<T> for Occluded<'_, '_> {
@@ -779,7 +786,7 @@ impl<T: NodeTest> Traversal<T> for Occluded<'_, '_> {
         // A shadow ray starts on a surface, inside the root's box, and goes on: it
         // meets the root's children inside, where it pays nothing to hand them over.
         let mut search = Search::new(self.t_max, self.stats);
-        self.bvh.search::<true, T>(&mut LocalRay::new(*self.ray, test), None, &mut search)
+        self.bvh.traverse_top::<true, T>(&mut LocalRay::new(*self.ray, test), None, &mut search, self.stack)
     }
 }
 
@@ -1089,7 +1096,7 @@ impl Aggregate for Bvh<'_> {
         if self.top.is_empty() {
             return false;
         }
-        self.with_node_test(Occluded { bvh: self, ray, t_max, stats })
+        with_stack(|stack| self.with_node_test(Occluded { bvh: self, ray, t_max, stats, stack }))
     }
 }
 
