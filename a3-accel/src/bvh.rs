@@ -48,7 +48,7 @@
 //! (four lanes at once), and every other primitive (not the rare tie re-tests of
 //! [`crate::closest`]); instances are not primitives, their trees' nodes count.
 
-use std::cell::RefCell;
+use std::cell::Cell;
 use std::collections::HashMap;
 use std::mem::size_of;
 use std::sync::Arc;
@@ -145,20 +145,25 @@ type Stack = [Entry; STACK_SIZE];
 
 thread_local! {
     /// Each thread's traversal stack, reused from ray to ray so that a ray pays
-    /// neither an allocation nor the initialisation of the array. Initialised at
-    /// compile time and without a destructor, so that reaching it is one address
-    /// computation, with no check of whether it is initialised yet.
-    static STACK: RefCell<Stack> = const { RefCell::new([(ChildRef::UNUSED, 0.0); STACK_SIZE]) };
+    /// neither an allocation nor the initialisation of the array (only the first
+    /// search on a thread makes it). Initialised at compile time, so that reaching it
+    /// is an address computation and a check that its destructor is registered.
+    static STACK: Cell<Option<Box<Stack>>> = const { Cell::new(None) };
 }
 
-/// Runs `f` with this thread's traversal stack, or a new one if a search is already
-/// running on this thread (never in practice).
-#[inline(always)]
-fn with_stack<R>(f: impl FnOnce(&mut Stack) -> R) -> R {
-    STACK.with(|cell| match cell.try_borrow_mut() {
-        Ok(mut stack) => f(&mut stack),
-        Err(_) => f(&mut Box::new([(ChildRef::UNUSED, 0.0); STACK_SIZE])),
-    })
+/// This thread's traversal stack, taken out of the thread-local (and put back with
+/// [`put_back_stack`]), or a new one the first time on a thread (and if a search is
+/// already running on it, never in practice). Taken, not borrowed through
+/// `LocalKey::with`, so that the traversal runs in its caller's code, where the node
+/// test's instructions are enabled, and not in a closure, which is compiled without
+/// them.
+fn take_stack() -> Box<Stack> {
+    STACK.take().unwrap_or_else(|| Box::new([(ChildRef::UNUSED, 0.0); STACK_SIZE]))
+}
+
+/// Puts a stack [`take_stack`] gave back for this thread's next search.
+fn put_back_stack(stack: Box<Stack>) {
+    STACK.set(Some(stack));
 }
 
 impl Tree {
@@ -464,18 +469,19 @@ impl<'s> Bvh<'s> {
     /// Runs the search for `ray` (in world space) through the whole scene, from the
     /// children of the top-level root: `met` where the caller has tested them
     /// ([`Bvh::nearest_with_vertices`] does, for closest-hit rays), else they are
-    /// tested inside, in [`Bvh::traverse_top`]. The node test's instructions are
-    /// enabled again inside the stack's `LocalKey::with`, which is not inlined: its
-    /// closure would be compiled without them.
-    #[inline]
+    /// tested inside, in [`Bvh::traverse_top`]. Inlined into the code where the node
+    /// test's instructions are enabled, as everything down to the node test must be.
+    #[inline(always)]
     fn search<const ANY: bool, T: NodeTest>(
         &self,
         ray: &mut LocalRay<T>,
         met: Option<&RootMet<'_>>,
         search: &mut Search<'_>,
     ) -> bool {
-        let test = ray.test;
-        with_stack(|stack| test.enable(TopSearch::<ANY, T> { bvh: self, ray, met, search, stack }))
+        let mut stack = take_stack();
+        let blocked = self.traverse_top::<ANY, T>(ray, met, search, &mut stack);
+        put_back_stack(stack);
+        blocked
     }
 
     /// Traverses instance `inst`'s `tree` with `ray` (world space), carried into
@@ -766,16 +772,12 @@ impl<T: NodeTest> Traversal<T> for Nearest<'_, '_> {
     }
 }
 
-/// The any-hit query of [`Aggregate::occluded`], run by a [`NodeTest`] on the stack
-/// it is given: a shadow ray always searches, so it takes the thread's stack before
-/// the node test's instructions are enabled, and enables them once (a closest-hit
-/// ray tests the root first, and takes the stack only if it meets a child).
+/// The any-hit query of [`Aggregate::occluded`], run by a [`NodeTest`].
 struct Occluded<'a, 's> {
     bvh: &'a Bvh<'s>,
     ray: &'a Ray,
     t_max: f32,
     stats: &'a mut RayStats,
-    stack: &'a mut Stack,
 }
 
 impl<T: NodeTest> Traversal<T> for Occluded<'_, '_> {
@@ -786,28 +788,7 @@ impl<T: NodeTest> Traversal<T> for Occluded<'_, '_> {
         // A shadow ray starts on a surface, inside the root's box, and goes on: it
         // meets the root's children inside, where it pays nothing to hand them over.
         let mut search = Search::new(self.t_max, self.stats);
-        self.bvh.traverse_top::<true, T>(&mut LocalRay::new(*self.ray, test), None, &mut search, self.stack)
-    }
-}
-
-/// The search of the whole scene from the top-level root ([`Bvh::traverse_top`]),
-/// run by a [`NodeTest`] on the thread's stack. Only references: what crosses into
-/// [`NodeTest::enable`] is copied there (a ray by value was a `memmove` a ray).
-struct TopSearch<'a, 's, 'r, const ANY: bool, T: NodeTest> {
-    bvh: &'a Bvh<'s>,
-    ray: &'a mut LocalRay<T>,
-    met: Option<&'a RootMet<'a>>,
-    search: &'a mut Search<'r>,
-    stack: &'a mut Stack,
-}
-
-impl<const ANY: bool, T: NodeTest> Traversal<T> for TopSearch<'_, '_, '_, ANY, T> {
-    type Output = bool;
-
-    #[inline(always)]
-    fn run(self, _: T) -> bool {
-        let Self { bvh, ray, met, search, stack } = self;
-        bvh.traverse_top::<ANY, T>(ray, met, search, stack)
+        self.bvh.search::<true, T>(&mut LocalRay::new(*self.ray, test), None, &mut search)
     }
 }
 
@@ -1096,7 +1077,7 @@ impl Aggregate for Bvh<'_> {
         if self.top.is_empty() {
             return false;
         }
-        with_stack(|stack| self.with_node_test(Occluded { bvh: self, ray, t_max, stats, stack }))
+        self.with_node_test(Occluded { bvh: self, ray, t_max, stats })
     }
 }
 
