@@ -22,6 +22,9 @@
 //! range of the ratios *within* each round: a round takes about a second, and this
 //! machine's speed changes by up to a third from one phase of a few seconds to the
 //! next. `ONLY=traversal|camera|render|depth|aovs` runs one of them (for a profiler).
+//! With `PERF_CTL_FIFO` and `PERF_ACK_FIFO` set (the FIFOs of `perf record -D -1
+//! --control fifo:CTL,ACK`, as `tests/benches/render_split.sh` runs it), perf samples
+//! only the plain renders: not the mesh's loading, the BVH's build or the other parts.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -30,6 +33,32 @@ use a3_accel::BvhOptions;
 use common::aov::AovSet;
 use common::render::{Aggregate, RenderOptions};
 use common::stats::RayStats;
+
+/// `perf record`'s switch, when the example runs under it with control FIFOs: events
+/// are enabled around the plain renders only.
+struct PerfControl(Option<(std::fs::File, std::io::BufReader<std::fs::File>)>);
+
+impl PerfControl {
+    fn from_env() -> Result<Self, String> {
+        let (Ok(ctl), Ok(ack)) = (std::env::var("PERF_CTL_FIFO"), std::env::var("PERF_ACK_FIFO")) else {
+            return Ok(Self(None));
+        };
+        let open = |path: &str, write: bool| {
+            std::fs::OpenOptions::new().write(write).read(!write).open(path).map_err(|e| format!("{path}: {e}"))
+        };
+        Ok(Self(Some((open(&ctl, true)?, std::io::BufReader::new(open(&ack, false)?)))))
+    }
+
+    /// Sends `command` (`enable` or `disable`) and waits for perf's `ack`.
+    fn send(&mut self, command: &str) -> Result<(), String> {
+        use std::io::{BufRead, Write};
+        let Some((ctl, ack)) = &mut self.0 else { return Ok(()) };
+        writeln!(ctl, "{command}").map_err(|e| format!("perf control: {e}"))?;
+        let mut reply = String::new();
+        ack.read_line(&mut reply).map_err(|e| format!("perf control: {e}"))?;
+        Ok(())
+    }
+}
 
 /// The median and the range of `f(a, b)` over the rounds, `a` and `b` of the same
 /// round, with `digits` decimals.
@@ -73,6 +102,7 @@ fn main() -> Result<(), String> {
     let only = std::env::var("ONLY").unwrap_or_default();
     let runs = |part: &str| only.is_empty() || only == part;
     let mut hits = 0usize;
+    let mut perf = PerfControl::from_env()?;
     for round in 0..rounds {
         if runs("traversal") {
             let start = Instant::now();
@@ -100,7 +130,11 @@ fn main() -> Result<(), String> {
         // Rotate which render goes first, so that none always follows another.
         for turn in 0..3 {
             match (round + turn) % 3 {
-                0 if runs("render") => render.push(pipeline.render(&plain)?.seconds),
+                0 if runs("render") => {
+                    perf.send("enable")?;
+                    render.push(pipeline.render(&plain)?.seconds);
+                    perf.send("disable")?;
+                }
                 1 if runs("depth") => render_depth.push(pipeline.render(&with_depth)?.seconds),
                 2 if runs("aovs") => render_aovs.push(pipeline.render(&with_aovs)?.seconds),
                 _ => {}

@@ -5,8 +5,12 @@
 # traversal (Bvh::traverse and its loop Bvh::visit, Bvh::nearest, Bvh::intersect, a1's
 # resolve, the triangle test, the
 # thread-local stack) and the rest of the render pass (the frame loop with the camera
-# rays, Phong, powf, the image's allocation and first touch). Loading the mesh and
-# building the BVH are left out.
+# rays, Phong, powf, the image's allocation and first touch). perf samples the renders
+# only (the example switches its events on and off through control FIFOs): loading the
+# mesh and building the BVH are left out. Until 2026-12-24 they were filtered out by
+# function name instead, and the kernel's page faults while loading (about 420 samples a
+# run, nine renders' rest is about 1,500) were counted as the render's: the render's
+# ratio came out 0.70 where it was 0.75.
 #
 #   bash tests/benches/render_split.sh                 # ROUNDS=9 RUNS=3
 #   BIN=/path/to/saved/render_rate bash tests/benches/render_split.sh   # an older build
@@ -31,33 +35,36 @@ if [ -z "${BIN:-}" ]; then
 fi
 data=$(mktemp -d)
 trap 'rm -rf "$data"' EXIT
+mkfifo "$data/ctl" "$data/ack"
 for run in $(seq "${RUNS:-3}"); do
-    ROUNDS=${ROUNDS:-9} ONLY=render perf record -q -F 4999 -o "$data/perf.data" "$BIN" >/dev/null 2>"$data/err" ||
-        { cat "$data/err" >&2; exit 1; }
+    PERF_CTL_FIFO=$data/ctl PERF_ACK_FIFO=$data/ack ROUNDS=${ROUNDS:-9} ONLY=render \
+        perf record -q -F 4999 -D -1 --control "fifo:$data/ctl,$data/ack" -o "$data/perf.data" "$BIN" \
+        >/dev/null 2>"$data/err" || { cat "$data/err" >&2; exit 1; }
     perf report -i "$data/perf.data" --no-children --sort symbol -F overhead,sample,sym 2>/dev/null >"$data/report"
     python3 - "$data/report" "$run" <<'PY'
 import re, sys
 traversal_fns = ("Bvh::traverse", "Bvh::visit", "Bvh::nearest", "Aggregate>::intersect", "resolve_with_vertices",
                  "V3::vectorize", "test_triangle", "LocalKey", "call_once", "Search")
-# Outside the render pass: the mesh's loading, the BVH's build, the rays made up front.
-outside = ("build", "tobj", "obj::", "memchr", "from_str", "CharSearcher", "SpecFromIter", "memmove",
-           "render_rate::main", "dec2flt", "Lines", "_int_free", "malloc",
-           "wide::convert", "Primitive::bounds", "try_map", "from_utf8", "Mesh::bounds")
-traversal, rest, by_fn = 0, 0, {}
+traversal, rest, kernel, by_fn = 0, 0, 0, {}
 for line in open(sys.argv[1]):
-    m = re.match(r"\s*[\d.]+%\s+(\d+)\s+\[.\]\s+(.*)", line)
+    m = re.match(r"\s*[\d.]+%\s+(\d+)\s+\[(.)\]\s+(.*)", line)
     if not m:
         continue
-    n, fn = int(m.group(1)), m.group(2).strip()
+    n, fn = int(m.group(1)), re.sub(r"(\s+-)*\s*$", "", m.group(3))
+    kernel += n if m.group(2) == "k" else 0
     if any(k in fn for k in traversal_fns):
         traversal += n
-    elif not any(k in fn for k in outside):
+    else:
         rest += n
         by_fn[fn] = by_fn.get(fn, 0) + n
-top = sorted(by_fn.items(), key=lambda kv: -kv[1])[:5]
+if traversal == 0:
+    sys.exit("render_split.sh: no samples in the renders: this render_rate does not switch perf's events on "
+             "(PERF_CTL_FIFO, from 2026-12-24 on)")
+top = sorted(by_fn.items(), key=lambda kv: -kv[1])[:6]
 print(f"run {sys.argv[2]}: traversal {traversal} samples, the rest {rest} ({rest / traversal:.3f} of the traversal): "
       f"the render at {traversal / (traversal + rest):.3f}x the traversal's rate")
 for fn, n in top:
     print(f"    {n / traversal:6.3f}  {fn[:90]}")
+print(f"    {kernel / traversal:6.3f}  the kernel, all of it (page faults on the image, mostly)")
 PY
 done
