@@ -9,11 +9,13 @@
 //!   processor has it (chosen at run time, without `unsafe`);
 //! * [`triangle4`]: a1's watertight triangle test on four triangles at once, bit for bit;
 //! * [`closest`]: keeping the closest hit so that it is *exactly* brute force's;
+//! * [`phong4`]: a2's Phong for four camera rays at once, bit for bit, so that the
+//!   render's shading keeps up with its traversal;
 //! * [`bvh`]: the two-level BVH — instancing of shared and transformed meshes,
 //!   ordered traversal, any-hit queries for shadow rays, ray statistics.
 //!
 //! Shading is a2's, unchanged: [`pipeline`] is a2's pipeline with the brute-force
-//! aggregate swapped for the BVH. `--accel none` renders with a1's brute force, and
+//! aggregate swapped for the BVH, and a2's Phong shading camera rays four at a time. `--accel none` renders with a1's brute force, and
 //! the two give the same image, pixel for pixel, for any `--leaf-size`.
 //!
 //! ## The handout
@@ -30,6 +32,7 @@ pub mod build;
 pub mod bvh;
 pub mod closest;
 pub mod node_test;
+pub mod phong4;
 pub mod primitive;
 #[cfg(test)]
 mod test_rng;
@@ -39,7 +42,6 @@ pub mod wide;
 use std::time::Instant;
 
 use a2_shading::ShadingFlags;
-use a2_shading::phong::Phong;
 use common::cli::{Stage, StageOutput};
 use common::render::{Pipeline, PixelCenter, RenderOptions};
 use common::scene::Scene;
@@ -47,9 +49,10 @@ use common::scene::summary::Feature;
 use common::suite::SuiteEntry;
 
 pub use crate::bvh::{Bvh, BvhOptions};
+use crate::phong4::Phong4;
 
-/// The assignment-3 pipeline: a2's (centre rays, Phong shading) with a BVH built
-/// over the scene. Meshes that ask for smooth normals must have them: render
+/// The assignment-3 pipeline: a2's (centre rays, Phong shading, here four rays at a
+/// time: [`Phong4`]) with a BVH built over the scene. Meshes that ask for smooth normals must have them: render
 /// through [`render`], or prepare the scene with
 /// [`a2_shading::normals::with_smooth_normals`].
 ///
@@ -58,8 +61,8 @@ pub use crate::bvh::{Bvh, BvhOptions};
 pub fn pipeline<'s>(
     scene: &'s Scene,
     options: &BvhOptions,
-) -> Result<Pipeline<'s, Bvh<'s>, PixelCenter, Phong>, String> {
-    Ok(a2_shading::pipeline(scene)?.with_aggregate(Bvh::new(scene, options)))
+) -> Result<Pipeline<'s, Bvh<'s>, PixelCenter, Phong4>, String> {
+    Ok(a2_shading::pipeline(scene)?.with_aggregate(Bvh::new(scene, options)).with_integrator(Phong4))
 }
 
 /// Which acceleration structure intersects the scene.

@@ -70,6 +70,21 @@ pub trait Integrator<A: Aggregate>: Sync {
     /// ray leaves the scene). `depth` is 0 for camera rays; recursive integrators
     /// trace further rays through `world`.
     fn shade(&self, ray: &Ray, hit: Option<&Hit>, depth: u32, world: &World<'_, A>, stats: &mut RayStats) -> Rgb;
+
+    /// Whether the frame loop should hand this integrator camera rays four at a time
+    /// ([`Integrator::shade4`]). Only for an integrator whose `shade4` traces no rays:
+    /// the loop then counts each pixel's statistics from its traversal alone.
+    const SHADES_FOUR: bool = false;
+
+    /// The colours of four camera rays (`hits[i]` the closest hit of `rays[i]`), each
+    /// bit for bit what [`Integrator::shade`] returns for it at depth 0: an integrator
+    /// may compute them in SIMD lanes, where the four independent computations overlap
+    /// (one alone waits on its chain of divisions, square roots and powers). By
+    /// default four `shade` calls.
+    #[inline]
+    fn shade4(&self, rays: [&Ray; 4], hits: [Option<&Hit>; 4], world: &World<'_, A>, stats: &mut RayStats) -> [Rgb; 4] {
+        std::array::from_fn(|i| self.shade(rays[i], hits[i], 0, world, stats))
+    }
 }
 
 /// What a frame loop traces: the colour of a camera sample and its primary hit. A
@@ -497,6 +512,17 @@ fn trace_centre_row<const HITS: bool, T: SampleTracer>(
     }
 }
 
+/// A sample's colour as the image stores it ([`crate::color::saturate`]), counted in
+/// `stats` when it is not finite.
+#[inline(always)]
+fn finish_sample(c: Rgb, stats: &mut RayStats) -> Rgb {
+    let c = crate::color::saturate(c);
+    // `c` is in registers by now (`saturate` loaded it channel by channel): one
+    // SIMD comparison tests all three (`Vec3::is_finite` goes one by one).
+    stats.non_finite_samples += u64::from(!crate::math::Vec3A::from(c).is_finite_mask().all());
+    c
+}
+
 /// `height` empty rows of something a render does not record.
 fn empty_rows<R: Default>(height: u32) -> Vec<R> {
     (0..height).map(|_| R::default()).collect()
@@ -605,14 +631,68 @@ impl<A: Aggregate, S: ImageSampler, I: Integrator<A>> Pipeline<'_, A, S, I> {
     /// normal and id AOVs record it.
     #[inline(always)]
     fn trace_camera_ray(&self, ray: &Ray, stats: &mut RayStats) -> (Rgb, FirstHit) {
+        let hit = self.intersect_camera_ray(ray, stats);
+        let c = self.integrator.shade(ray, hit.as_ref(), 0, &self.world, stats);
+        (finish_sample(c, stats), FirstHit::of(hit.as_ref()))
+    }
+
+    /// The closest hit of camera ray `ray`, counted.
+    #[inline(always)]
+    fn intersect_camera_ray(&self, ray: &Ray, stats: &mut RayStats) -> Option<Hit> {
         stats.rays_primary += 1;
         let hit = self.world.intersect(ray, stats);
         stats.hits_primary += u64::from(hit.is_some());
-        let c = crate::color::saturate(self.integrator.shade(ray, hit.as_ref(), 0, &self.world, stats));
-        // `c` is in registers by now (`saturate` loaded it channel by channel): one
-        // SIMD comparison tests all three (`Vec3::is_finite` goes one by one).
-        stats.non_finite_samples += u64::from(!crate::math::Vec3A::from(c).is_finite_mask().all());
-        (c, FirstHit::of(hit.as_ref()))
+        hit
+    }
+
+    /// [`Pipeline::trace_camera_ray`] for `rays` four at a time, shaded by
+    /// [`Integrator::shade4`]: `done(i, colour, hit, stats)` as
+    /// [`SampleTracer::trace_centres`] says, `stats` including pixel `i` and no later one
+    /// (`shade4` traces no rays, so a pixel's statistics are those of its traversal).
+    #[inline(always)]
+    fn trace_camera_rays4<F>(&self, rays: &[Ray], stats: &mut RayStats, mut done: F)
+    where
+        F: FnMut(usize, Rgb, FirstHit, &RayStats),
+    {
+        let mut quads = rays.chunks_exact(4);
+        for (q, quad) in quads.by_ref().enumerate() {
+            let [r0, r1, r2, r3] = [&quad[0], &quad[1], &quad[2], &quad[3]];
+            // What a pixel's traversal changed, after each of the four: its hit, nodes
+            // and tests (the other counts move only when shading traces rays).
+            let mut after = [(0, 0, 0); 4];
+            let mut trace = |ray: &Ray, after: &mut (u64, u64, u64)| {
+                let hit = self.intersect_camera_ray(ray, stats);
+                *after = (stats.hits_primary, stats.nodes_visited, stats.primitive_tests);
+                hit
+            };
+            // Four locals, not an array: a hit moved into an array right after the call
+            // that wrote it is a load of fields just stored one by one (a failed store
+            // forward, docs/speed.md).
+            let h0 = trace(r0, &mut after[0]);
+            let h1 = trace(r1, &mut after[1]);
+            let h2 = trace(r2, &mut after[2]);
+            let h3 = trace(r3, &mut after[3]);
+            let hits = [h0.as_ref(), h1.as_ref(), h2.as_ref(), h3.as_ref()];
+            let colours = self.integrator.shade4([r0, r1, r2, r3], hits, &self.world, stats);
+            let rays_before = stats.rays_primary - 4;
+            for (i, (c, hit)) in colours.into_iter().zip(hits).enumerate() {
+                let c = finish_sample(c, stats);
+                let (hits_primary, nodes_visited, primitive_tests) = after[i];
+                let pixel = RayStats {
+                    rays_primary: rays_before + i as u64 + 1,
+                    hits_primary,
+                    nodes_visited,
+                    primitive_tests,
+                    ..*stats
+                };
+                done(4 * q + i, c, FirstHit::of(hit), &pixel);
+            }
+        }
+        let first = rays.len() - quads.remainder().len();
+        for (i, ray) in quads.remainder().iter().enumerate() {
+            let (c, hit) = self.trace_camera_ray(ray, stats);
+            done(first + i, c, hit, stats);
+        }
     }
 
     /// Renders the image (and the requested AOVs) in parallel: all of it, or the
@@ -687,6 +767,9 @@ impl<A: Aggregate, S: ImageSampler, I: Integrator<A>> SampleTracer for Pipeline<
                 return trace_centres_one_by_one(self, j, k, count, stats, done); // a thin lens
             };
             quad.copy_from_slice(&four);
+        }
+        if I::SHADES_FOUR {
+            return self.trace_camera_rays4(&rays[..count], stats, done);
         }
         for (i, ray) in rays[..count].iter().enumerate() {
             let (c, hit) = self.trace_camera_ray(ray, stats);

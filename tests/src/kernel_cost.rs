@@ -342,7 +342,7 @@ pub fn run_frame_a2_naive(p: &Pipeline<'_, NaiveBruteForce<'_>, PixelCenter, Pho
 /// BVH has no naive variant to plug in (see `docs/robustness.md`).
 #[inline(never)]
 #[must_use]
-pub fn run_frame_a3_robust(p: &Pipeline<'_, a3_accel::Bvh<'_>, PixelCenter, Phong>) -> f32 {
+pub fn run_frame_a3_robust(p: &Pipeline<'_, a3_accel::Bvh<'_>, PixelCenter, a3_accel::phong4::Phong4>) -> f32 {
     trace_frame(p)
 }
 

@@ -13,7 +13,7 @@ use a4_antialias::supersample::Supersampler;
 use common::aov::AovSet;
 use common::color::Rgb;
 use common::math::Vec3;
-use common::render::{CameraSample, ImageSampler, PixelSampler, RenderOptions};
+use common::render::{CameraSample, ImageSampler, Integrator, Pipeline, PixelCenter, PixelSampler, RenderOptions};
 use common::scene::{self, Scene};
 use common::stats::RayStats;
 use indicatif::ProgressBar;
@@ -482,12 +482,13 @@ fn the_adaptive_grid_counts_against_the_memory_limit() {
 
 /// The frame loop traces pixel centres a batch at a time (`PixelSampler::PIXEL_CENTRES`,
 /// `SampleTracer::trace_centres`: `CENTRE_BATCH` rays made first, four at a time by
-/// `Camera::centre_rays4`, then traced). Against the same centre samples asked for one
-/// pixel at a time, through `sample_pixel`: the same image, statistics and AOVs
-/// (counts of the glass's secondary rays included), bit for bit, for every remainder
-/// of the width by 4, for rows of one batch, of more than one and of a part of one,
-/// for regions that start inside a group of four, and with a thin lens (whose centre
-/// rays are traced one by one).
+/// `Camera::centre_rays4`, then traced; a3's Phong shades them four at a time,
+/// `Integrator::shade4`). Against the same centre samples asked for one pixel at a
+/// time, through `sample_pixel`: the same image, statistics and AOVs (counts of the
+/// glass's secondary rays included), bit for bit, for every remainder of the width by
+/// 4, for rows of one batch, of more than one and of a part of one, for regions that
+/// start inside a group of four, and with a thin lens (whose centre rays are traced
+/// one by one); with a5–a6's Whitted integrator and with a3's Phong.
 #[test]
 fn centre_pixels_traced_a_batch_at_a_time_are_traced_one_at_a_time() {
     struct OneByOne;
@@ -496,12 +497,34 @@ fn centre_pixels_traced_a_batch_at_a_time_are_traced_one_at_a_time() {
             trace(CameraSample::at(j as f32, k as f32))
         }
     }
-    let bits = |image: &common::image::Image| -> Vec<u32> {
-        image.pixels().iter().flat_map(|p| p.to_array().map(f32::to_bits)).collect()
-    };
-    let channel = |c: &Option<common::image::Channel>| -> Vec<u32> {
-        c.as_ref().expect("asked for").pixels().iter().map(|v| v.to_bits()).collect()
-    };
+    fn compare<'s, I: Integrator<a3_accel::Bvh<'s>>>(
+        case: &str,
+        centres: Pipeline<'s, a3_accel::Bvh<'s>, PixelCenter, I>,
+        opts: &RenderOptions,
+        secondary: bool,
+    ) {
+        let bits = |image: &common::image::Image| -> Vec<u32> {
+            image.pixels().iter().flat_map(|p| p.to_array().map(f32::to_bits)).collect()
+        };
+        let channel = |c: &Option<common::image::Channel>| -> Vec<u32> {
+            c.as_ref().expect("asked for").pixels().iter().map(|v| v.to_bits()).collect()
+        };
+        let four = centres.render(opts).unwrap();
+        let one = centres.with_sampler(OneByOne).render(opts).unwrap();
+        assert_eq!(bits(&four.image), bits(&one.image), "{case}: image");
+        assert_eq!(four.stats, one.stats, "{case}: statistics");
+        assert_eq!(four.stats.secondary() > 0, secondary, "{case}: the glass spawns rays in Whitted only");
+        for (a, b) in [
+            (&four.aovs.depth, &one.aovs.depth),
+            (&four.aovs.id, &one.aovs.id),
+            (&four.aovs.density, &one.aovs.density),
+            (&four.aovs.cost, &one.aovs.cost),
+            (&four.aovs.tree, &one.aovs.tree),
+        ] {
+            assert_eq!(channel(a), channel(b), "{case}: an AOV");
+        }
+        assert_eq!(bits(four.aovs.normal.as_ref().unwrap()), bits(one.aovs.normal.as_ref().unwrap()), "{case}");
+    }
     let aovs = AovSet::parse("depth,normal,id,density,cost,tree").unwrap();
     let lens = common::camera::ThinLens { aperture: 0.05, focus_distance: 3.0 };
     let batch = common::render::CENTRE_BATCH as u32;
@@ -510,32 +533,20 @@ fn centre_pixels_traced_a_batch_at_a_time_are_traced_one_at_a_time() {
     for (w, region) in rows.into_iter().chain(batches) {
         let scene = load_at(&project_scene("a6-course.toml"), w, 9);
         let scene = a2_shading::prepare(&scene, 1);
+        let scene = &scene;
         let region = region.map(|(x0, y0, x1, y1)| common::render::Region { x0, y0, x1, y1 });
         for thin_lens in [false, true] {
-            let pipeline = || {
-                let tree = a5_shadows_reflect::ray_tree::RayTree::of(&scene);
-                let optics = a6_refract::glass::Glass::new(&scene);
-                let p = a3_accel::pipeline(&scene, &a3_accel::BvhOptions::default()).unwrap();
-                let p = p.with_integrator(a5_shadows_reflect::whitted::Whitted { tree, optics });
-                p.with_lens(if thin_lens { lens } else { common::camera::ThinLens::PINHOLE }).unwrap()
-            };
-            let (centres, one_by_one) = (pipeline(), pipeline().with_sampler(OneByOne));
+            let phong = a3_accel::pipeline(scene, &a3_accel::BvhOptions::default()).unwrap();
+            let phong = phong.with_lens(if thin_lens { lens } else { common::camera::ThinLens::PINHOLE }).unwrap();
+            let tree = a5_shadows_reflect::ray_tree::RayTree::of(scene);
+            let optics = a6_refract::glass::Glass::new(scene);
+            let whitted = a3_accel::pipeline(scene, &a3_accel::BvhOptions::default()).unwrap();
+            let whitted = whitted.with_integrator(a5_shadows_reflect::whitted::Whitted { tree, optics });
+            let whitted = whitted.with_lens(if thin_lens { lens } else { common::camera::ThinLens::PINHOLE }).unwrap();
             let opts = RenderOptions { aovs, region, threads: Some(1), ..Default::default() };
-            let (four, one) = (centres.render(&opts).unwrap(), one_by_one.render(&opts).unwrap());
             let case = format!("width {w}, region {region:?}, thin lens {thin_lens}");
-            assert_eq!(bits(&four.image), bits(&one.image), "{case}: image");
-            assert_eq!(four.stats, one.stats, "{case}: statistics");
-            assert!(four.stats.secondary() > 0, "{case}: the glass spawns rays");
-            for (a, b) in [
-                (&four.aovs.depth, &one.aovs.depth),
-                (&four.aovs.id, &one.aovs.id),
-                (&four.aovs.density, &one.aovs.density),
-                (&four.aovs.cost, &one.aovs.cost),
-                (&four.aovs.tree, &one.aovs.tree),
-            ] {
-                assert_eq!(channel(a), channel(b), "{case}: an AOV");
-            }
-            assert_eq!(bits(four.aovs.normal.as_ref().unwrap()), bits(one.aovs.normal.as_ref().unwrap()), "{case}");
+            compare(&format!("{case}, Whitted"), whitted, &opts, true);
+            compare(&format!("{case}, Phong"), phong, &opts, false);
         }
     }
 }
