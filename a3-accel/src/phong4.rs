@@ -68,23 +68,28 @@ impl Lanes3 {
         }
     }
 
+    #[inline(always)]
     fn splat(v: Vec3) -> Self {
         Self { x: Vec4::splat(v.x), y: Vec4::splat(v.y), z: Vec4::splat(v.z) }
     }
 
     /// `Vec3::dot`: (x·x' + y·y') + z·z'.
+    #[inline(always)]
     fn dot(self, o: Self) -> Vec4 {
         self.x * o.x + self.y * o.y + self.z * o.z
     }
 
+    #[inline(always)]
     fn map(self, f: impl Fn(Vec4) -> Vec4) -> Self {
         Self { x: f(self.x), y: f(self.y), z: f(self.z) }
     }
 
+    #[inline(always)]
     fn zip(self, o: Self, f: impl Fn(Vec4, Vec4) -> Vec4) -> Self {
         Self { x: f(self.x, o.x), y: f(self.y, o.y), z: f(self.z, o.z) }
     }
 
+    #[inline(always)]
     fn lane(self, i: usize) -> Vec3 {
         Vec3::new(self.x[i], self.y[i], self.z[i])
     }

@@ -660,22 +660,26 @@ impl<A: Aggregate, S: ImageSampler, I: Integrator<A>> Pipeline<'_, A, S, I> {
             // What a pixel's traversal changed, after each of the four: its hit, nodes
             // and tests (the other counts move only when shading traces rays).
             let mut after = [(0, 0, 0); 4];
-            let mut trace = |ray: &Ray, after: &mut (u64, u64, u64)| {
+            // The hit as the AOVs record it, read while it is fresh (nothing reads it
+            // in a render without AOVs, and the compiler drops it there).
+            let mut first = [FirstHit::MISS; 4];
+            let mut trace = |ray: &Ray, i: usize| {
                 let hit = self.intersect_camera_ray(ray, stats);
-                *after = (stats.hits_primary, stats.nodes_visited, stats.primitive_tests);
+                after[i] = (stats.hits_primary, stats.nodes_visited, stats.primitive_tests);
+                first[i] = FirstHit::of(hit.as_ref());
                 hit
             };
             // Four locals, not an array: a hit moved into an array right after the call
             // that wrote it is a load of fields just stored one by one (a failed store
             // forward, docs/speed.md).
-            let h0 = trace(r0, &mut after[0]);
-            let h1 = trace(r1, &mut after[1]);
-            let h2 = trace(r2, &mut after[2]);
-            let h3 = trace(r3, &mut after[3]);
+            let h0 = trace(r0, 0);
+            let h1 = trace(r1, 1);
+            let h2 = trace(r2, 2);
+            let h3 = trace(r3, 3);
             let hits = [h0.as_ref(), h1.as_ref(), h2.as_ref(), h3.as_ref()];
             let colours = self.integrator.shade4([r0, r1, r2, r3], hits, &self.world, stats);
             let rays_before = stats.rays_primary - 4;
-            for (i, (c, hit)) in colours.into_iter().zip(hits).enumerate() {
+            for (i, c) in colours.into_iter().enumerate() {
                 let c = finish_sample(c, stats);
                 let (hits_primary, nodes_visited, primitive_tests) = after[i];
                 let pixel = RayStats {
@@ -685,7 +689,7 @@ impl<A: Aggregate, S: ImageSampler, I: Integrator<A>> Pipeline<'_, A, S, I> {
                     primitive_tests,
                     ..*stats
                 };
-                done(4 * q + i, c, FirstHit::of(hit), &pixel);
+                done(4 * q + i, c, first[i], &pixel);
             }
         }
         let first = rays.len() - quads.remainder().len();
