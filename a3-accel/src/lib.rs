@@ -14,9 +14,11 @@
 //! * [`bvh`]: the two-level BVH — instancing of shared and transformed meshes,
 //!   ordered traversal, any-hit queries for shadow rays, ray statistics.
 //!
-//! Shading is a2's, unchanged: [`pipeline`] is a2's pipeline with the brute-force
-//! aggregate swapped for the BVH, and a2's Phong shading camera rays four at a time. `--accel none` renders with a1's brute force, and
-//! the two give the same image, pixel for pixel, for any `--leaf-size`.
+//! Shading is a2's, unchanged in its results: [`pipeline`] is a2's pipeline with the
+//! brute-force aggregate swapped for the BVH, and a2's Phong shading the camera rays
+//! four at a time ([`phong4::Phong4`]). `--accel none` renders with a1's brute force
+//! and a2's Phong one ray at a time, and the two give the same image, pixel for pixel,
+//! for any `--leaf-size`.
 //!
 //! ## The handout
 //!
