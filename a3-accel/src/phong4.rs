@@ -42,12 +42,18 @@ impl<A: Aggregate> Integrator<A> for Phong4 {
             return std::array::from_fn(|i| Phong.shade(rays[i], hits[i], 0, world, stats));
         }
         // A miss's lane computes the first hit again, and is then given the background.
-        let lanes = hits.map(|h| h.unwrap_or(first));
+        let lanes = each(hits, |h| h.unwrap_or(first));
         // Three whole registers back (an array of four colours would be stored in
         // pieces that a colour's load straddles: a failed store forward).
-        let colours = local4(world.scene, rays.map(|r| r.dir), lanes);
+        let colours = local4(world.scene, each(rays, |r| r.dir), lanes);
         std::array::from_fn(|i| if hits[i].is_some() { colours.lane(i) } else { world.scene.background })
     }
+}
+
+/// `[f(a₀), f(a₁), f(a₂), f(a₃)]`, inlined (`<[T; 4]>::map` was left out of line).
+#[inline(always)]
+fn each<T: Copy, U>(a: [T; 4], f: impl Fn(T) -> U) -> [U; 4] {
+    [f(a[0]), f(a[1]), f(a[2]), f(a[3])]
 }
 
 /// Three coordinates of four points or vectors, one `Vec4` each.
@@ -108,13 +114,13 @@ fn local4(scene: &Scene, dirs: [Vec3; 4], hits: [&Hit; 4]) -> Lanes3 {
     let d = Lanes3::gather(dirs);
     let recip_length = Vec4::ONE / d.dot(d).sqrt();
     let wo = d.map(|c| -(c * recip_length));
-    let c = hits.map(|h| Coefficients::of(&scene.materials[h.material as usize]));
+    let c = each(hits, |h| Coefficients::of(&scene.materials[h.material as usize]));
     let lanes = |f: fn(&Coefficients) -> f32| Vec4::new(f(&c[0]), f(&c[1]), f(&c[2]), f(&c[3]));
     let (ka, kd, ks) = (lanes(|c| c.ka), lanes(|c| c.kd), lanes(|c| c.ks));
-    let colour = Lanes3::gather(c.map(|c| c.color));
-    let specular_colour = Lanes3::gather(c.map(|c| c.specular_color));
-    let p = Lanes3::gather(hits.map(|h| h.point));
-    let n = Lanes3::gather(hits.map(|h| h.shading_normal));
+    let colour = Lanes3::gather(each(c, |c| c.color));
+    let specular_colour = Lanes3::gather(each(c, |c| c.specular_color));
+    let p = Lanes3::gather(each(hits, |h| h.point));
+    let n = Lanes3::gather(each(hits, |h| h.shading_normal));
     // `phong::ambient`: (ka·Ia)⊙C.
     let mut sum = Lanes3::splat(scene.ambient).map(|a| ka * a).zip(colour, |a, c| a * c);
     for light in &scene.lights {
