@@ -7,10 +7,10 @@
 # thread-local stack) and the rest of the render pass (the frame loop with the camera
 # rays, Phong, powf, the image's allocation and first touch). perf samples the renders
 # only (the example switches its events on and off through control FIFOs): loading the
-# mesh and building the BVH are left out. Until 2026-12-24 they were filtered out by
+# mesh and building the BVH are left out. Until 2026-12-25 they were filtered out by
 # function name instead, and the kernel's page faults while loading (about 420 samples a
 # run, nine renders' rest is about 1,500) were counted as the render's: the render's
-# ratio came out 0.70 where it was 0.75.
+# ratio came out 0.70 where it was 0.77.
 #
 #   bash tests/benches/render_split.sh                 # ROUNDS=9 RUNS=3
 #   BIN=/path/to/saved/render_rate bash tests/benches/render_split.sh   # an older build
@@ -59,7 +59,7 @@ for line in open(sys.argv[1]):
         by_fn[fn] = by_fn.get(fn, 0) + n
 if traversal == 0:
     sys.exit("render_split.sh: no samples in the renders: this render_rate does not switch perf's events on "
-             "(PERF_CTL_FIFO, from 2026-12-24 on)")
+             "(PERF_CTL_FIFO, from 2026-12-25 on)")
 top = sorted(by_fn.items(), key=lambda kv: -kv[1])[:6]
 print(f"run {sys.argv[2]}: traversal {traversal} samples, the rest {rest} ({rest / traversal:.3f} of the traversal): "
       f"the render at {traversal / (traversal + rest):.3f}x the traversal's rate")
