@@ -125,6 +125,13 @@ struct Block {
 
 impl Block {
     const EMPTY: Self = Self { triangles: TriangleBlock::EMPTY, ids: [PrimId { object: 0, index: 0 }; 4] };
+
+    /// The id of the primitive in `lane`; `object` names its object in an instance's tree.
+    #[inline(always)]
+    fn id(&self, lane: usize, object: Option<u32>) -> PrimId {
+        let id = self.ids[lane & 3];
+        PrimId { object: object.unwrap_or(id.object), index: id.index }
+    }
 }
 
 /// A traversal stack entry: a node or leaf still to visit, and where the ray enters it.
@@ -439,18 +446,6 @@ impl<'s> Bvh<'s> {
         if self.avx.is_some() { "AVX" } else { "SSE" }
     }
 
-    /// Runs `op` with the node test this BVH uses.
-    #[inline(always)]
-    fn with_node_test<O: Traversal<Avx> + Traversal<Sse, Output = <O as Traversal<Avx>>::Output>>(
-        &self,
-        op: O,
-    ) -> <O as Traversal<Avx>>::Output {
-        match self.avx {
-            Some(avx) => avx.enable(op),
-            None => Sse.enable(op),
-        }
-    }
-
     /// Size and memory of the structure.
     #[must_use]
     pub fn summary(&self) -> BvhSummary {
@@ -626,6 +621,14 @@ impl<'s> Bvh<'s> {
         tests: &mut u64,
     ) -> bool {
         let first_block = node.index as usize / 4;
+        // A mesh's leaf (at the default leaf size, every one): one block of triangles
+        // filled from lane 0, with no block loop and nothing read but the block.
+        if tree.only_triangles && node.count <= 4 {
+            let Some(block) = tree.blocks.get(first_block) else { return false };
+            *tests += u64::from(node.count);
+            let triangles = (1u8 << node.count) - 1;
+            return Self::visit_triangles::<ANY, T>(block, triangles, ray, object, search);
+        }
         let blocks = first_block..first_block + (node.count as usize).div_ceil(4);
         for (b, block) in tree.blocks[blocks].iter().enumerate() {
             let used = if tree.only_triangles {
@@ -636,46 +639,53 @@ impl<'s> Bvh<'s> {
             } else {
                 tree.lanes.get(first_block + b).copied().unwrap_or_default()
             };
-            let first_slot = (first_block + b) * 4;
-            // A triangle's id is not read unless it is hit, its slot never.
-            let id = |lane: usize| {
-                let id = block.ids[lane & 3];
-                PrimId { object: object.unwrap_or(id.object), index: id.index }
-            };
             if used.triangles != 0 {
                 *tests += u64::from(LANES_SET[usize::from(used.triangles & 15)]);
-                let hits = block.triangles.test(ray.block_ray(), used.triangles);
-                let mut lanes = hits.ahead | hits.undecided;
-                while lanes != 0 {
-                    let lane = lanes.trailing_zeros() as usize;
-                    lanes &= lanes - 1;
-                    let p = block.triangles.triangle(lane);
-                    let hit = if hits.ahead >> lane & 1 != 0 {
-                        let answer = |t_max| hits.answer(lane, t_max);
-                        test_triangle::<ANY>(search, p, || id(lane), &ray.ray, answer)
-                    } else {
-                        let tr = *ray.triangle_ray();
-                        test_triangle::<ANY>(
-                            search,
-                            p,
-                            || id(lane),
-                            &ray.ray,
-                            |t_max| triangle::intersect(p, &tr, t_max),
-                        )
-                    };
-                    if hit && ANY {
-                        return true;
-                    }
+                if Self::visit_triangles::<ANY, T>(block, used.triangles, ray, object, search) && ANY {
+                    return true;
                 }
             }
+            let first_slot = (first_block + b) * 4;
             let mut others = u32::from(used.others);
             while others != 0 {
                 let lane = others.trailing_zeros() as usize;
                 others &= others - 1;
                 let slot = tree.slots.get(first_slot + lane).copied().unwrap_or(Slot::Empty);
-                if self.test_other::<ANY, T>(tree, slot, id(lane), ray, search, stack, top) && ANY {
+                let id = block.id(lane, object);
+                if self.test_other::<ANY, T>(tree, slot, id, ray, search, stack, top) && ANY {
                     return true;
                 }
+            }
+        }
+        false
+    }
+
+    /// Tests the triangles of `block` in lanes `triangles` (not counted here); returns
+    /// true when an any-hit query found its hit.
+    #[inline(always)]
+    fn visit_triangles<const ANY: bool, T: NodeTest>(
+        block: &Block,
+        triangles: u8,
+        ray: &mut LocalRay<T>,
+        object: Option<u32>,
+        search: &mut Search<'_>,
+    ) -> bool {
+        let hits = block.triangles.test(ray.block_ray(), triangles);
+        let mut lanes = hits.ahead | hits.undecided;
+        while lanes != 0 {
+            let lane = lanes.trailing_zeros() as usize;
+            lanes &= lanes - 1;
+            let p = block.triangles.triangle(lane);
+            // A triangle's id is not read unless it is hit.
+            let id = || block.id(lane, object);
+            let hit = if hits.ahead >> lane & 1 != 0 {
+                test_triangle::<ANY>(search, p, id, &ray.ray, |t_max| hits.answer(lane, t_max))
+            } else {
+                let tr = *ray.triangle_ray();
+                test_triangle::<ANY>(search, p, id, &ray.ray, |t_max| triangle::intersect(p, &tr, t_max))
+            };
+            if hit && ANY {
+                return true;
             }
         }
         false
@@ -1047,20 +1057,58 @@ impl Bvh<'_> {
     /// children (61 % of the bunny's camera rays). It meets them first, before its
     /// search and its stack are set up, on the registers its wide form was just
     /// made in; one that misses them ends here, having stored nothing.
-    #[inline]
+    ///
+    /// A dispatch with no frame of its own: the rare cases and both traversals are
+    /// calls, so that a ray pays no register saves here.
+    #[inline(never)]
     fn nearest_with_vertices(
         &self,
         ray: &Ray,
         t_max: f32,
         stats: &mut RayStats,
     ) -> Option<(PrimitiveHit, Option<[Vec3; 3]>)> {
-        if !is_finite(ray, t_max) {
-            return self.brute_force.nearest(ray, t_max, stats).map(|hit| (hit, None));
+        if !is_finite(ray, t_max) || self.top.is_empty() {
+            return self.nearest_rare(ray, t_max, stats);
         }
+        match self.avx {
+            Some(avx) => avx.enable(Nearest { bvh: self, ray, t_max, stats }),
+            None => self.nearest_sse(ray, t_max, stats),
+        }
+    }
+
+    /// [`Bvh::nearest_with_vertices`] with the baseline node test, out of line. (Given
+    /// the query's parts, not the query: a query built in memory for this call was
+    /// read back from there for the AVX path's call too, at a width it was not
+    /// written at, a failed store forward on every ray.)
+    #[inline(never)]
+    fn nearest_sse(&self, ray: &Ray, t_max: f32, stats: &mut RayStats) -> Option<(PrimitiveHit, Option<[Vec3; 3]>)> {
+        Sse.enable(Nearest { bvh: self, ray, t_max, stats })
+    }
+
+    /// [`Aggregate::occluded`] with the baseline node test, out of line (see
+    /// [`Bvh::nearest_sse`]).
+    #[inline(never)]
+    fn occluded_sse(&self, ray: &Ray, t_max: f32, stats: &mut RayStats) -> bool {
+        Sse.enable(Occluded { bvh: self, ray, t_max, stats })
+    }
+
+    /// [`Bvh::nearest_with_vertices`] for a ray with a NaN or infinite component (brute
+    /// force decides), or an empty scene.
+    #[cold]
+    #[inline(never)]
+    fn nearest_rare(&self, ray: &Ray, t_max: f32, stats: &mut RayStats) -> Option<(PrimitiveHit, Option<[Vec3; 3]>)> {
         if self.top.is_empty() {
             return None;
         }
-        self.with_node_test(Nearest { bvh: self, ray, t_max, stats })
+        self.brute_force.nearest(ray, t_max, stats).map(|hit| (hit, None))
+    }
+
+    /// [`Aggregate::occluded`] for a ray with a NaN or infinite component (brute force
+    /// decides), or an empty scene.
+    #[cold]
+    #[inline(never)]
+    fn occluded_rare(&self, ray: &Ray, t_max: f32, stats: &mut RayStats) -> bool {
+        !self.top.is_empty() && self.brute_force.occluded(ray, t_max, stats)
     }
 }
 
@@ -1070,14 +1118,15 @@ impl Aggregate for Bvh<'_> {
         Some(resolve_with_vertices(&self.objects[best.object as usize], best, ray, vertices))
     }
 
+    /// A dispatch with no frame of its own, as [`Bvh::nearest_with_vertices`] is.
     fn occluded(&self, ray: &Ray, t_max: f32, stats: &mut RayStats) -> bool {
-        if !is_finite(ray, t_max) {
-            return self.brute_force.occluded(ray, t_max, stats);
+        if !is_finite(ray, t_max) || self.top.is_empty() {
+            return self.occluded_rare(ray, t_max, stats);
         }
-        if self.top.is_empty() {
-            return false;
+        match self.avx {
+            Some(avx) => avx.enable(Occluded { bvh: self, ray, t_max, stats }),
+            None => self.occluded_sse(ray, t_max, stats),
         }
-        self.with_node_test(Occluded { bvh: self, ray, t_max, stats })
     }
 }
 
