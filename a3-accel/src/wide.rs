@@ -18,12 +18,13 @@
 //!
 //! # Collapsing
 //!
-//! The binary SAH tree is converted top-down: a wide node starts with the two
-//! children of a binary node and, while it has fewer than eight, replaces the interior
-//! child with the largest surface area (the one a ray is most likely to enter) by its
-//! two children. Leaves stay leaves. Unused slots get the inverted box
-//! (lo = +∞, hi = −∞), which no ray with a finite origin and direction meets:
-//! on every axis it enters at +∞ and leaves at −∞.
+//! The binary SAH tree's leaves stay leaves; which of its interior nodes become wide
+//! nodes, and which are flattened into the slots of the wide node above them, is
+//! chosen by the surface area heuristic so that a ray visits the fewest wide nodes
+//! (a small dynamic programme over the binary tree, [`Plan`]): six children of eight
+//! on average on the bunny, where opening the widest child until there were eight
+//! left 4.5. Unused slots get the inverted box (lo = +∞, hi = −∞), which no ray with a
+//! finite origin and direction meets: on every axis it enters at +∞ and leaves at −∞.
 
 use common::glam::BVec4A;
 use common::math::{Vec3, Vec4};
@@ -167,38 +168,109 @@ pub fn collapse(tree: &BinaryTree) -> (Vec<Node8>, ChildRef) {
     let root = match tree.nodes.first().map(|n| n.kind) {
         None => ChildRef::default(),
         Some(NodeKind::Leaf { first, count }) => ChildRef { index: first, count },
-        Some(NodeKind::Interior { .. }) => ChildRef { index: convert(tree, 0, &mut nodes), count: 0 },
+        Some(NodeKind::Interior { .. }) => {
+            let plan = Plan::new(tree);
+            ChildRef { index: plan.convert(tree, 0, &mut nodes), count: 0 }
+        }
     };
     (nodes, root)
 }
 
-/// Converts binary interior node `i` and everything below it; returns its index.
-fn convert(tree: &BinaryTree, i: usize, nodes: &mut Vec<Node8>) -> u32 {
-    let mut members: Vec<usize> = Vec::with_capacity(WIDTH);
-    if let Some((a, b)) = tree.children(i) {
-        members.extend([a, b]);
+/// How each binary subtree is spread over the slots of wide nodes so that a ray
+/// visits the fewest wide nodes, by the surface area heuristic (Ylitie, Karras and
+/// Laine, "Efficient incoherent ray traversal on GPUs through compressed wide BVHs",
+/// 2017, section 4.1). The binary tree's leaves are kept as they are, so every leaf
+/// costs the same however the nodes above it are grouped, and what is left to choose
+/// is which binary nodes become wide nodes: a random ray that meets the root meets
+/// node `n` with probability A(n)/A(root), so the expected number of wide nodes it
+/// visits is the sum of their areas over A(root). The least sum, `C(n, i)` for the
+/// subtree of `n` given at most `i` slots of its parent, is
+///
+/// ```text
+/// C(leaf, i) = 0                                    a leaf takes one slot
+/// C(n, 1)    = A(n) + D(n, 8)                       n a wide node of its own
+/// C(n, i)    = min(C(n, i − 1), D(n, i))            n spread over ≤ i slots (i ≥ 2)
+/// D(n, j)    = min over 0 < k < j of C(left, k) + C(right, j − k)
+/// ```
+///
+/// and a wide node made from binary node `n` holds the ≤ 8 subtrees of `D(n, 8)`'s
+/// choice. The greedy collapse it replaced (open the widest child until there are
+/// eight) left the nodes half empty at the bottom of the tree, where a subtree of,
+/// say, ten leaves became one full node and sparse ones under it: 4.5 children of 8
+/// on the bunny and 4.1 on the 1.1M-triangle bunny, 6.0 with this.
+struct Plan {
+    /// `cost[n][i − 1]` = C(n, i).
+    cost: Vec<[f32; WIDTH]>,
+    /// `split[n][i − 1]` for i ≥ 2: the k of D(n, i), or 0 where C(n, i) = C(n, i − 1)
+    /// (fewer slots are as cheap); `split[n][0]`: the k of D(n, 8), for n's own node.
+    split: Vec<[u8; WIDTH]>,
+}
+
+impl Plan {
+    /// The costs of every subtree, children before parents (the array is depth-first).
+    fn new(tree: &BinaryTree) -> Self {
+        let n = tree.nodes.len();
+        let mut plan = Self { cost: vec![[0.0; WIDTH]; n], split: vec![[0; WIDTH]; n] };
+        for i in (0..n).rev() {
+            let Some((left, right)) = tree.children(i) else { continue }; // a leaf: all 0
+            // D(n, j) for j = 2..=8, and its best k.
+            let mut spread = [(f32::INFINITY, 1u8); WIDTH];
+            for j in 2..=WIDTH {
+                for k in 1..j {
+                    let c = plan.cost[left][k - 1] + plan.cost[right][j - k - 1];
+                    if c < spread[j - 1].0 {
+                        spread[j - 1] = (c, k as u8);
+                    }
+                }
+            }
+            let (cost, split) = (&mut plan.cost[i], &mut plan.split[i]);
+            cost[0] = tree.nodes[i].bounds.surface_area() + spread[WIDTH - 1].0;
+            split[0] = spread[WIDTH - 1].1;
+            for j in 2..=WIDTH {
+                let (c, k) = spread[j - 1];
+                // Fewer slots win ties (and NaN costs, from infinite boxes, keep the spread).
+                (cost[j - 1], split[j - 1]) = if cost[j - 2] <= c { (cost[j - 2], 0) } else { (c, k) };
+            }
+        }
+        plan
     }
-    while members.len() < WIDTH {
-        // Open the interior member with the largest surface area.
-        let widest = (0..members.len()).filter(|&slot| tree.children(members[slot]).is_some()).max_by(|&a, &b| {
-            let area = |slot: usize| tree.nodes[members[slot]].bounds.surface_area();
-            area(a).total_cmp(&area(b))
-        });
-        let Some(slot) = widest else { break };
-        let Some((a, b)) = tree.children(members[slot]) else { break };
-        members[slot] = a;
-        members.insert(slot + 1, b);
+
+    /// The subtrees that take the `slots` (≥ 1) given to binary node `n`, in
+    /// depth-first order.
+    fn members(&self, tree: &BinaryTree, n: usize, slots: usize, out: &mut Vec<usize>) {
+        let Some((left, right)) = tree.children(n) else { return out.push(n) };
+        if slots == 1 {
+            return out.push(n); // a wide node of its own
+        }
+        match self.split[n][slots - 1] {
+            0 => self.members(tree, n, slots - 1, out),
+            k => {
+                self.members(tree, left, usize::from(k), out);
+                self.members(tree, right, slots - usize::from(k), out);
+            }
+        }
     }
-    let index = nodes.len();
-    nodes.push(Node8::EMPTY);
-    for (slot, &m) in members.iter().enumerate() {
-        let child = match tree.nodes[m].kind {
-            NodeKind::Leaf { first, count } => ChildRef { index: first, count },
-            NodeKind::Interior { .. } => ChildRef { index: convert(tree, m, nodes), count: 0 },
-        };
-        nodes[index].set_child(slot, &tree.nodes[m].bounds, child);
+
+    /// Converts binary interior node `i` and everything below it into wide nodes;
+    /// returns the index of its own.
+    fn convert(&self, tree: &BinaryTree, i: usize, nodes: &mut Vec<Node8>) -> u32 {
+        let mut members = Vec::with_capacity(WIDTH);
+        if let Some((left, right)) = tree.children(i) {
+            let k = usize::from(self.split[i][0]); // 1..8 by construction
+            self.members(tree, left, k, &mut members);
+            self.members(tree, right, WIDTH - k, &mut members);
+        }
+        let index = nodes.len();
+        nodes.push(Node8::EMPTY);
+        for (slot, &m) in members.iter().enumerate() {
+            let child = match tree.nodes[m].kind {
+                NodeKind::Leaf { first, count } => ChildRef { index: first, count },
+                NodeKind::Interior { .. } => ChildRef { index: self.convert(tree, m, nodes), count: 0 },
+            };
+            nodes[index].set_child(slot, &tree.nodes[m].bounds, child);
+        }
+        index as u32
     }
-    index as u32
 }
 
 #[cfg(test)]
@@ -239,6 +311,80 @@ mod tests {
             }
         }
         assert!(seen.iter().all(|&s| s == 1));
+    }
+
+    /// The sum of the surface areas of the wide nodes (each the union of its children).
+    fn wide_area(nodes: &[Node8]) -> f64 {
+        let used = |n: &Node8| (0..WIDTH).filter(|&s| n.children[s] != ChildRef::UNUSED).collect::<Vec<_>>();
+        let union = |n: &Node8| used(n).into_iter().fold(Aabb::EMPTY, |b, s| b.union(n.child_bounds(s)));
+        nodes.iter().map(|n| f64::from(union(n).surface_area())).sum()
+    }
+
+    /// Every cut of the subtree of `n` (a set of its nodes that every leaf below `n`
+    /// has exactly one of above it or at it) with at most `limit` nodes.
+    fn cuts(tree: &BinaryTree, n: usize, limit: usize) -> Vec<Vec<usize>> {
+        let mut all = vec![vec![n]];
+        if let Some((a, b)) = tree.children(n) {
+            all.extend(cuts_below(tree, a, b, limit));
+        }
+        all
+    }
+
+    /// Every cut of the subtrees of `a` and `b` together, with at most `limit` nodes.
+    fn cuts_below(tree: &BinaryTree, a: usize, b: usize, limit: usize) -> Vec<Vec<usize>> {
+        let (left, right) = (cuts(tree, a, limit - 1), cuts(tree, b, limit - 1));
+        let mut all = Vec::new();
+        for l in &left {
+            for r in right.iter().filter(|r| l.len() + r.len() <= limit) {
+                all.push([l.as_slice(), r.as_slice()].concat());
+            }
+        }
+        all
+    }
+
+    /// The least sum of wide-node areas for the subtree of interior node `w` as a wide
+    /// node, found without the slot counts of [`Plan`]: its children are one of the
+    /// cuts below it of at most eight nodes, and each interior one is a wide node again.
+    fn least_area_by_trying_all(tree: &BinaryTree, w: usize, known: &mut [Option<f64>]) -> f64 {
+        let Some((a, b)) = tree.children(w) else { return 0.0 };
+        if let Some(area) = known[w] {
+            return area;
+        }
+        let mut below = f64::INFINITY;
+        for cut in cuts_below(tree, a, b, WIDTH) {
+            let cost = cut.into_iter().map(|m| least_area_by_trying_all(tree, m, known)).sum();
+            below = below.min(cost);
+        }
+        let area = f64::from(tree.nodes[w].bounds.surface_area()) + below;
+        known[w] = Some(area);
+        area
+    }
+
+    /// The collapse is the least-area grouping: on random trees of up to 80 leaves, in
+    /// clusters and spread out, its nodes' areas add up to the least sum found by
+    /// trying every cut of eight or fewer nodes under every node.
+    #[test]
+    fn collapse_groups_nodes_with_the_least_area() {
+        let mut rng = crate::test_rng::Rng(0x5eed_1234_abcd_0042);
+        let mut deep = 0;
+        for case in 0..120 {
+            let n = 6 + case % 75;
+            let clusters: Vec<Vec3> = (0..1 + case % 5).map(|_| rng.vec(8.0)).collect();
+            let bounds: Vec<Aabb> = (0..n)
+                .map(|i| {
+                    let p = clusters[i % clusters.len()] + rng.vec(1.0 + (case % 3) as f32);
+                    Aabb::new(p, p + rng.vec(1.0).abs() + Vec3::splat(0.01))
+                })
+                .collect();
+            let tree = build(&bounds, 1);
+            let (nodes, _) = collapse(&tree);
+            let least = least_area_by_trying_all(&tree, 0, &mut vec![None; tree.nodes.len()]);
+            let ours = wide_area(&nodes);
+            assert!((ours - least).abs() <= 1e-5 * least, "case {case}: {ours} against the least {least}");
+            deep += usize::from(nodes.len() > 2);
+        }
+        // Enough trees of several levels of wide nodes, so that the grouping was a choice.
+        assert!(deep > 60, "{deep} of 120 trees needed more than two nodes");
     }
 
     #[test]
