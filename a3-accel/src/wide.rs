@@ -256,7 +256,7 @@ impl Plan {
     fn convert(&self, tree: &BinaryTree, i: usize, nodes: &mut Vec<Node8>) -> u32 {
         let mut members = Vec::with_capacity(WIDTH);
         if let Some((left, right)) = tree.children(i) {
-            let k = usize::from(self.split[i][0]); // 1..8 by construction
+            let k = usize::from(self.split[i][0]); // 1 to 7, by construction
             self.members(tree, left, k, &mut members);
             self.members(tree, right, WIDTH - k, &mut members);
         }
