@@ -67,7 +67,7 @@ use common::transform::Transform;
 
 use crate::aabb::{Aabb, SlabRay};
 use crate::build::{self, MAX_DEPTH};
-use crate::closest::{Retest, Search, band};
+use crate::closest::{Candidate, Retest, Search, band};
 use crate::node_test::{Avx, ChildrenMet, NodeTest, Sse, Traversal};
 use crate::primitive::{PrimId, Primitive, Slot, shape_primitives};
 use crate::triangle4::{BlockLanes, BlockRay, TriangleBlock};
@@ -463,15 +463,15 @@ impl<'s> Bvh<'s> {
 
     /// Runs the search for `ray` (in world space) through the whole scene, from the
     /// children of the top-level root: `met` where the caller has tested them
-    /// ([`Bvh::nearest_with_vertices`] does, for closest-hit rays), else they are
+    /// ([`Bvh::nearest_candidate`] does, for closest-hit rays), else they are
     /// tested inside, in [`Bvh::traverse_top`]. Inlined into the code where the node
     /// test's instructions are enabled, as everything down to the node test must be.
     #[inline(always)]
-    fn search<const ANY: bool, T: NodeTest>(
-        &self,
+    fn search<'t, const ANY: bool, T: NodeTest>(
+        &'t self,
         ray: &mut LocalRay<T>,
         met: Option<&RootMet<'_>>,
-        search: &mut Search<'_>,
+        search: &mut Search<'_, 't>,
     ) -> bool {
         let mut stack = take_stack();
         let blocked = self.traverse_top::<ANY, T>(ray, met, search, &mut stack);
@@ -484,12 +484,12 @@ impl<'s> Bvh<'s> {
     /// recursive here, and enters [`NodeTest::enable`] anew.
     #[inline(never)]
     #[allow(clippy::too_many_arguments)]
-    fn search_instance<const ANY: bool, T: NodeTest>(
-        &self,
+    fn search_instance<'t, const ANY: bool, T: NodeTest>(
+        &'t self,
         inst: &Instance,
-        tree: &Tree,
+        tree: &'t Tree,
         ray: &LocalRay<T>,
-        search: &mut Search<'_>,
+        search: &mut Search<'_, 't>,
         stack: &mut Stack,
         top: usize,
     ) -> bool {
@@ -499,15 +499,15 @@ impl<'s> Bvh<'s> {
     }
 
     /// [`Bvh::traverse`] of the top-level tree, with the root's children met first
-    /// (`met`, where [`Bvh::nearest_with_vertices`] has done it): the child to enter
+    /// (`met`, where [`Bvh::nearest_candidate`] has done it): the child to enter
     /// first goes on top of the others, to be popped first, and the traversal loop
     /// takes it from there, without the root's entry on the stack.
     #[inline(always)]
-    fn traverse_top<const ANY: bool, T: NodeTest>(
-        &self,
+    fn traverse_top<'t, const ANY: bool, T: NodeTest>(
+        &'t self,
         ray: &mut LocalRay<T>,
         met: Option<&RootMet<'_>>,
-        search: &mut Search<'_>,
+        search: &mut Search<'_, 't>,
         stack: &mut Stack,
     ) -> bool {
         let tree = &self.top;
@@ -532,12 +532,12 @@ impl<'s> Bvh<'s> {
     /// every primitive when the tree is an instance's. Returns true when an any-hit
     /// query found its hit.
     #[inline(always)]
-    fn traverse<const ANY: bool, T: NodeTest>(
-        &self,
-        tree: &Tree,
+    fn traverse<'t, const ANY: bool, T: NodeTest>(
+        &'t self,
+        tree: &'t Tree,
         ray: &mut LocalRay<T>,
         object: Option<u32>,
-        search: &mut Search<'_>,
+        search: &mut Search<'_, 't>,
         stack: &mut Stack,
         base: usize,
     ) -> bool {
@@ -558,12 +558,12 @@ impl<'s> Bvh<'s> {
     /// `base` and `top`, and what the ray meets below it.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    fn visit<const ANY: bool, T: NodeTest>(
-        &self,
-        tree: &Tree,
+    fn visit<'t, const ANY: bool, T: NodeTest>(
+        &'t self,
+        tree: &'t Tree,
         ray: &mut LocalRay<T>,
         object: Option<u32>,
-        search: &mut Search<'_>,
+        search: &mut Search<'_, 't>,
         stack: &mut Stack,
         base: usize,
         mut top: usize,
@@ -609,13 +609,13 @@ impl<'s> Bvh<'s> {
     /// returns true when an any-hit query found its hit.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    fn visit_leaf<const ANY: bool, T: NodeTest>(
-        &self,
-        tree: &Tree,
+    fn visit_leaf<'t, const ANY: bool, T: NodeTest>(
+        &'t self,
+        tree: &'t Tree,
         node: ChildRef,
         ray: &mut LocalRay<T>,
         object: Option<u32>,
-        search: &mut Search<'_>,
+        search: &mut Search<'_, 't>,
         stack: &mut Stack,
         top: usize,
         tests: &mut u64,
@@ -663,26 +663,26 @@ impl<'s> Bvh<'s> {
     /// Tests the triangles of `block` in lanes `triangles` (not counted here); returns
     /// true when an any-hit query found its hit.
     #[inline(always)]
-    fn visit_triangles<const ANY: bool, T: NodeTest>(
-        block: &Block,
+    fn visit_triangles<'t, const ANY: bool, T: NodeTest>(
+        block: &'t Block,
         triangles: u8,
         ray: &mut LocalRay<T>,
         object: Option<u32>,
-        search: &mut Search<'_>,
+        search: &mut Search<'_, 't>,
     ) -> bool {
         let hits = block.triangles.test(ray.block_ray(), triangles);
         let mut lanes = hits.ahead | hits.undecided;
         while lanes != 0 {
             let lane = lanes.trailing_zeros() as usize;
             lanes &= lanes - 1;
-            let p = block.triangles.triangle(lane);
-            // A triangle's id is not read unless it is hit.
+            // A triangle's id is not read unless it is hit, nor its vertices unless a1 decides.
             let id = || block.id(lane, object);
+            let retest = Retest::Triangle(&block.triangles, lane);
             let hit = if hits.ahead >> lane & 1 != 0 {
-                test_triangle::<ANY>(search, p, id, &ray.ray, |t_max| hits.answer(lane, t_max))
+                test_triangle::<ANY>(search, id, retest, |t_max| hits.answer(lane, t_max))
             } else {
-                let tr = *ray.triangle_ray();
-                test_triangle::<ANY>(search, p, id, &ray.ray, |t_max| triangle::intersect(p, &tr, t_max))
+                let (p, tr) = (block.triangles.triangle(lane), *ray.triangle_ray());
+                test_triangle::<ANY>(search, id, retest, |t_max| triangle::intersect(p, &tr, t_max))
             };
             if hit && ANY {
                 return true;
@@ -697,12 +697,12 @@ impl<'s> Bvh<'s> {
     /// can be trusted with such a ray: NaN slabs are dropped, so every slot, the
     /// unused ones too, would be "met"; here [`ChildRef::UNUSED`] marks them. Rare, so
     /// a `Vec` is its stack.
-    fn scan<const ANY: bool, T: NodeTest>(
-        &self,
-        tree: &Tree,
+    fn scan<'t, const ANY: bool, T: NodeTest>(
+        &'t self,
+        tree: &'t Tree,
         ray: &mut LocalRay<T>,
         object: Option<u32>,
-        search: &mut Search<'_>,
+        search: &mut Search<'_, 't>,
         stack: &mut Stack,
         top: usize,
     ) -> bool {
@@ -726,13 +726,13 @@ impl<'s> Bvh<'s> {
     /// (any-hit) or an any-hit query below it (in an instance) found its hit.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    fn test_other<const ANY: bool, T: NodeTest>(
-        &self,
-        tree: &Tree,
+    fn test_other<'t, const ANY: bool, T: NodeTest>(
+        &'t self,
+        tree: &'t Tree,
         slot: Slot,
         id: PrimId,
         ray: &mut LocalRay<T>,
-        search: &mut Search<'_>,
+        search: &mut Search<'_, 't>,
         stack: &mut Stack,
         top: usize,
     ) -> bool {
@@ -757,16 +757,16 @@ impl<'s> Bvh<'s> {
     }
 }
 
-/// The closest-hit query of [`Bvh::nearest_with_vertices`], run by a [`NodeTest`].
-struct Nearest<'a, 's> {
-    bvh: &'a Bvh<'s>,
+/// The closest-hit query of [`Bvh::nearest_candidate`], run by a [`NodeTest`].
+struct Nearest<'a, 't, 's> {
+    bvh: &'t Bvh<'s>,
     ray: &'a Ray,
     t_max: f32,
     stats: &'a mut RayStats,
 }
 
-impl<T: NodeTest> Traversal<T> for Nearest<'_, '_> {
-    type Output = Option<(PrimitiveHit, Option<[Vec3; 3]>)>;
+impl<'t, T: NodeTest> Traversal<T> for Nearest<'_, 't, '_> {
+    type Output = Option<Candidate<'t>>;
 
     #[inline(always)]
     fn run(self, test: T) -> Self::Output {
@@ -778,7 +778,7 @@ impl<T: NodeTest> Traversal<T> for Nearest<'_, '_> {
         };
         let mut search = Search::new(t_max, stats);
         bvh.search::<false, T>(&mut LocalRay::with_wide(*ray, test, wide), met.as_ref(), &mut search);
-        search.result()
+        search.result(|object| bvh.object_ray(object, ray))
     }
 }
 
@@ -804,17 +804,17 @@ impl<T: NodeTest> Traversal<T> for Occluded<'_, '_> {
 
 /// The search of an instance's tree, with the ray in its object space, run by a
 /// [`NodeTest`].
-struct InstanceSearch<'a, 's, 'r, const ANY: bool> {
-    bvh: &'a Bvh<'s>,
-    tree: &'a Tree,
+struct InstanceSearch<'a, 's, 'r, 't, const ANY: bool> {
+    bvh: &'t Bvh<'s>,
+    tree: &'t Tree,
     ray: Ray,
     object: u32,
-    search: &'a mut Search<'r>,
+    search: &'a mut Search<'r, 't>,
     stack: &'a mut Stack,
     top: usize,
 }
 
-impl<T: NodeTest, const ANY: bool> Traversal<T> for InstanceSearch<'_, '_, '_, ANY> {
+impl<T: NodeTest, const ANY: bool> Traversal<T> for InstanceSearch<'_, '_, '_, '_, ANY> {
     type Output = bool;
 
     #[inline(always)]
@@ -828,15 +828,14 @@ impl<T: NodeTest, const ANY: bool> Traversal<T> for InstanceSearch<'_, '_, '_, A
     }
 }
 
-/// One triangle (`intersect(t_max)`: a1's answer for it with that bound), then
-/// either asked whether it blocks the ray (any-hit, the result) or offered to the
-/// closest-hit search (false). Counted by the leaf loop with its block.
+/// One triangle (`intersect(t_max)`: a1's answer for it with that bound; `retest`:
+/// where it lies), then either asked whether it blocks the ray (any-hit, the result)
+/// or offered to the closest-hit search (false). Counted by the leaf loop with its block.
 #[inline(always)]
-fn test_triangle<const ANY: bool>(
-    search: &mut Search<'_>,
-    p: [Vec3; 3],
+fn test_triangle<'t, const ANY: bool>(
+    search: &mut Search<'_, 't>,
     id: impl Fn() -> PrimId,
-    ray: &Ray,
+    retest: Retest<'t>,
     intersect: impl Fn(f32) -> Option<TriangleHit>,
 ) -> bool {
     if ANY {
@@ -848,7 +847,7 @@ fn test_triangle<const ANY: bool>(
     };
     // The hit holds the triangle's id: its order needs no second read of it.
     let order = |h: &PrimitiveHit| PrimId { object: h.object, index: h.primitive }.order();
-    search.offer(order, || Retest::Triangle(p, *ray), |t_max| intersect(t_max).map(hit));
+    search.offer(order, retest, |t_max| intersect(t_max).map(hit));
     false
 }
 
@@ -857,7 +856,7 @@ fn test_triangle<const ANY: bool>(
 /// result) or offered to the closest-hit search (false).
 #[inline(always)]
 fn test_analytic<const ANY: bool>(
-    search: &mut Search<'_>,
+    search: &mut Search<'_, '_>,
     id: PrimId,
     intersect: impl Fn(f32) -> Option<(f32, u32)>,
 ) -> bool {
@@ -866,7 +865,7 @@ fn test_analytic<const ANY: bool>(
         return intersect(search.t_max()).is_some();
     }
     let hit = |(t, primitive)| PrimitiveHit { t, object: id.object, primitive, b: Vec3::ZERO };
-    search.offer(|_| id.order(), || Retest::ByDistance, |t_max| intersect(t_max).map(hit));
+    search.offer(|_| id.order(), Retest::ByDistance, |t_max| intersect(t_max).map(hit));
     false
 }
 
@@ -1048,10 +1047,11 @@ impl Bvh<'_> {
     /// them on this). [`Aggregate::intersect`] is this and a1's resolve.
     #[must_use]
     pub fn nearest(&self, ray: &Ray, t_max: f32, stats: &mut RayStats) -> Option<PrimitiveHit> {
-        self.nearest_with_vertices(ray, t_max, stats).map(|(hit, _)| hit)
+        self.nearest_candidate(ray, t_max, stats).map(|c| c.hit)
     }
 
-    /// [`Bvh::nearest`], with the vertices of a hit triangle as its leaf tested them.
+    /// [`Bvh::nearest`] as the winning candidate: the hit, and where a hit triangle
+    /// lies in its leaf (whose vertices the resolve then reads there, not in the mesh).
     ///
     /// A closest-hit ray (a camera ray, a reflection) may miss all the root's
     /// children (61 % of the bunny's camera rays). It meets them first, before its
@@ -1061,12 +1061,7 @@ impl Bvh<'_> {
     /// A dispatch with no frame of its own: the rare cases and both traversals are
     /// calls, so that a ray pays no register saves here.
     #[inline(never)]
-    fn nearest_with_vertices(
-        &self,
-        ray: &Ray,
-        t_max: f32,
-        stats: &mut RayStats,
-    ) -> Option<(PrimitiveHit, Option<[Vec3; 3]>)> {
+    fn nearest_candidate(&self, ray: &Ray, t_max: f32, stats: &mut RayStats) -> Option<Candidate<'_>> {
         if !is_finite(ray, t_max) || self.top.is_empty() {
             return self.nearest_rare(ray, t_max, stats);
         }
@@ -1076,12 +1071,12 @@ impl Bvh<'_> {
         }
     }
 
-    /// [`Bvh::nearest_with_vertices`] with the baseline node test, out of line. (Given
+    /// [`Bvh::nearest_candidate`] with the baseline node test, out of line. (Given
     /// the query's parts, not the query: a query built in memory for this call was
     /// read back from there for the AVX path's call too, at a width it was not
     /// written at, a failed store forward on every ray.)
     #[inline(never)]
-    fn nearest_sse(&self, ray: &Ray, t_max: f32, stats: &mut RayStats) -> Option<(PrimitiveHit, Option<[Vec3; 3]>)> {
+    fn nearest_sse(&self, ray: &Ray, t_max: f32, stats: &mut RayStats) -> Option<Candidate<'_>> {
         Sse.enable(Nearest { bvh: self, ray, t_max, stats })
     }
 
@@ -1092,15 +1087,22 @@ impl Bvh<'_> {
         Sse.enable(Occluded { bvh: self, ray, t_max, stats })
     }
 
-    /// [`Bvh::nearest_with_vertices`] for a ray with a NaN or infinite component (brute
+    /// [`Bvh::nearest_candidate`] for a ray with a NaN or infinite component (brute
     /// force decides), or an empty scene.
     #[cold]
     #[inline(never)]
-    fn nearest_rare(&self, ray: &Ray, t_max: f32, stats: &mut RayStats) -> Option<(PrimitiveHit, Option<[Vec3; 3]>)> {
+    fn nearest_rare(&self, ray: &Ray, t_max: f32, stats: &mut RayStats) -> Option<Candidate<'_>> {
         if self.top.is_empty() {
             return None;
         }
-        self.brute_force.nearest(ray, t_max, stats).map(|hit| (hit, None))
+        self.brute_force.nearest(ray, t_max, stats).map(Candidate::without_vertices)
+    }
+
+    /// `ray` (world space) carried into the space of object `object`'s primitives, as
+    /// [`Bvh::search_instance`] and a1's resolve carry it.
+    fn object_ray(&self, object: u32, ray: &Ray) -> Ray {
+        let transform = self.objects.get(object as usize).and_then(|o| o.transform.as_deref());
+        transform.map_or(*ray, |t| t.ray_to_object(ray))
     }
 
     /// [`Aggregate::occluded`] for a ray with a NaN or infinite component (brute force
@@ -1114,11 +1116,11 @@ impl Bvh<'_> {
 
 impl Aggregate for Bvh<'_> {
     fn intersect(&self, ray: &Ray, t_max: f32, stats: &mut RayStats) -> Option<Hit> {
-        let (best, vertices) = self.nearest_with_vertices(ray, t_max, stats)?;
-        Some(resolve_with_vertices(&self.objects[best.object as usize], best, ray, vertices))
+        let best = self.nearest_candidate(ray, t_max, stats)?;
+        Some(resolve_with_vertices(&self.objects[best.hit.object as usize], best.hit, ray, best.vertices()))
     }
 
-    /// A dispatch with no frame of its own, as [`Bvh::nearest_with_vertices`] is.
+    /// A dispatch with no frame of its own, as [`Bvh::nearest_candidate`] is.
     fn occluded(&self, ray: &Ray, t_max: f32, stats: &mut RayStats) -> bool {
         if !is_finite(ray, t_max) || self.top.is_empty() {
             return self.occluded_rare(ray, t_max, stats);

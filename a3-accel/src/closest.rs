@@ -39,6 +39,8 @@ use common::math::Vec3;
 use common::ray::Ray;
 use common::stats::RayStats;
 
+use crate::triangle4::TriangleBlock;
+
 /// Relative width of the band of near-tied candidates (2⁻¹⁶).
 pub const BAND: f32 = 1.0 / (1 << 16) as f32;
 
@@ -51,40 +53,52 @@ pub fn band(t: f32) -> f32 {
 
 /// How to ask a primitive's kernel again, with another `t_max`.
 #[derive(Clone, Copy, Debug)]
-pub enum Retest {
+pub enum Retest<'t> {
     /// The kernel hits exactly when its t is below `t_max` (spheres, cones).
     ByDistance,
-    /// A triangle, its vertices and the ray it was tested with (in its tree's
-    /// space), for a1's kernel.
-    Triangle([Vec3; 3], Ray),
+    /// A triangle, lane `lane` of `block`, for a1's kernel with the ray in its object's
+    /// space. Named where it lies, not copied: a ray offers several hits, and only a
+    /// tie or the final answer reads the vertices.
+    Triangle(&'t TriangleBlock, usize),
 }
 
 /// A candidate hit.
 #[derive(Clone, Copy, Debug)]
-pub struct Candidate {
+pub struct Candidate<'t> {
     /// The hit, as a1's `resolve` takes it.
     pub hit: PrimitiveHit,
     /// Position in brute force's scan (see [`crate::primitive::PrimId::order`]).
     pub order: u64,
-    retest: Retest,
+    retest: Retest<'t>,
 }
 
-impl Candidate {
-    /// The hit, and the vertices of a triangle.
+impl Candidate<'_> {
+    /// A hit found without the BVH's leaves (by brute force), whose vertices a1's
+    /// resolve reads from the mesh.
+    #[must_use]
+    pub fn without_vertices(hit: PrimitiveHit) -> Self {
+        Self { hit, order: 0, retest: Retest::ByDistance }
+    }
+
+    /// The vertices of a triangle's hit, exactly as its leaf tested them.
     #[inline]
-    fn answer(&self) -> (PrimitiveHit, Option<[Vec3; 3]>) {
+    #[must_use]
+    pub fn vertices(&self) -> Option<[Vec3; 3]> {
         match self.retest {
-            Retest::Triangle(p, _) => (self.hit, Some(p)),
-            Retest::ByDistance => (self.hit, None),
+            Retest::Triangle(block, lane) => Some(block.triangle(lane)),
+            Retest::ByDistance => None,
         }
     }
 
-    /// Whether brute force's test of this primitive with `t_max` hits.
-    #[inline]
-    fn hits_below(&self, t_max: f32) -> bool {
-        match &self.retest {
+    /// Whether brute force's test of this primitive with `t_max` hits
+    /// (`object_ray(object)`: the query's ray in that object's space).
+    fn hits_below(&self, t_max: f32, object_ray: &dyn Fn(u32) -> Ray) -> bool {
+        match self.retest {
             Retest::ByDistance => self.hit.t < t_max,
-            Retest::Triangle(p, ray) => triangle::intersect(*p, &TriangleRay::new(ray), t_max).is_some(),
+            Retest::Triangle(block, lane) => {
+                let ray = TriangleRay::new(&object_ray(self.hit.object));
+                triangle::intersect(block.triangle(lane), &ray, t_max).is_some()
+            }
         }
     }
 }
@@ -92,16 +106,16 @@ impl Candidate {
 /// The state of one ray's search: the caller's `t_max`, the closest candidate and
 /// those nearly tied with it, the distance beyond which nothing matters, and the
 /// ray's counters.
-pub struct Search<'a> {
+pub struct Search<'a, 't> {
     t_max: f32,
-    closest: Option<Candidate>,
-    ties: Vec<Candidate>,
+    closest: Option<Candidate<'t>>,
+    ties: Vec<Candidate<'t>>,
     cull: f32,
     /// The counters of this ray (its thread's).
     pub stats: &'a mut RayStats,
 }
 
-impl<'a> Search<'a> {
+impl<'a, 't> Search<'a, 't> {
     /// A search for hits with 0 < t < `t_max`.
     #[inline]
     #[must_use]
@@ -132,7 +146,7 @@ impl<'a> Search<'a> {
     pub fn offer(
         &mut self,
         order: impl FnOnce(&PrimitiveHit) -> u64,
-        retest: impl FnOnce() -> Retest,
+        retest: Retest<'t>,
         kernel: impl Fn(f32) -> Option<PrimitiveHit>,
     ) {
         let bound = match &self.closest {
@@ -140,7 +154,7 @@ impl<'a> Search<'a> {
             Some(c) => band(c.hit.t).min(band(self.t_max)),
         };
         let Some(hit) = kernel(bound) else { return };
-        let candidate = Candidate { hit, order: order(&hit), retest: retest() };
+        let candidate = Candidate { hit, order: order(&hit), retest };
         match self.closest {
             Some(c) if c.hit.t <= hit.t => self.ties.push(candidate),
             Some(c) => {
@@ -161,33 +175,33 @@ impl<'a> Search<'a> {
     }
 
     /// The hit brute force would return: the closest candidate, or, among nearly
-    /// tied ones, the winner of brute force's loop replayed in scene order; with the
-    /// vertices of a triangle (for [`a1_casting::surface::resolve_with_vertices`]).
-    /// (Taken by reference and returning only what the resolve needs: a ray's search
-    /// is not moved or copied, which on the path of every ray shows; the common case
-    /// is inlined into the caller, the rare ties are not.)
+    /// tied ones, the winner of brute force's loop replayed in scene order
+    /// (`object_ray(object)`: the query's ray in that object's space, for a1's kernel;
+    /// asked only then). (Taken by reference: a ray's search is not moved or copied,
+    /// which on the path of every ray shows; the common case is inlined into the
+    /// caller, the rare ties are not.)
     #[inline]
     #[must_use]
-    pub fn result(&mut self) -> Option<(PrimitiveHit, Option<[Vec3; 3]>)> {
+    pub fn result(&mut self, object_ray: impl Fn(u32) -> Ray) -> Option<Candidate<'t>> {
         let closest = self.closest?;
         // Alone and clearly below t_max, the closest candidate is the answer.
         if self.ties.is_empty() && band(closest.hit.t) < self.t_max {
-            return Some(closest.answer());
+            return Some(closest);
         }
-        self.winner_among_ties(closest)
+        self.winner_among_ties(closest, &object_ray)
     }
 
     /// [`Search::result`] when other candidates lie within the band of the closest
     /// (or it lies within the band of t_max): brute force's loop, replayed.
     #[inline(never)]
-    fn winner_among_ties(&mut self, closest: Candidate) -> Option<(PrimitiveHit, Option<[Vec3; 3]>)> {
+    fn winner_among_ties(&mut self, closest: Candidate<'t>, object_ray: &dyn Fn(u32) -> Ray) -> Option<Candidate<'t>> {
         self.ties.push(closest);
         self.ties.sort_unstable_by_key(|c| c.order);
         let (mut current, mut winner) = (self.t_max, None);
         for c in &self.ties {
-            if c.hits_below(current) {
+            if c.hits_below(current, object_ray) {
                 current = c.hit.t;
-                winner = Some(c.answer());
+                winner = Some(*c);
             }
         }
         winner
@@ -209,9 +223,9 @@ mod tests {
         let mut stats = RayStats::default();
         let mut s = Search::new(t_max, &mut stats);
         for &(order, t) in offers {
-            s.offer(|_| order, || Retest::ByDistance, candidate(order, t));
+            s.offer(|_| order, Retest::ByDistance, candidate(order, t));
         }
-        s.result().map(|(h, _)| u64::from(h.primitive))
+        s.result(|_| unreachable!("no triangle offered")).map(|c| u64::from(c.hit.primitive))
     }
 
     #[test]
@@ -243,14 +257,19 @@ mod tests {
         // Brute force: left (0) first with t_max = ∞, then right (1) with t_max = t_left.
         let first = triangle::intersect(left, &tr, f32::INFINITY).unwrap();
         let brute = if triangle::intersect(right, &tr, first.t).is_some() { 1 } else { 0 };
+        let mut block = TriangleBlock::EMPTY;
+        block.set_triangle(0, left);
+        block.set_triangle(1, right);
         for offers in [[0, 1], [1, 0]] {
             let mut stats = RayStats::default();
             let mut s = Search::new(f32::INFINITY, &mut stats);
             for i in offers {
                 let p = [left, right][i as usize];
-                s.offer(|_| u64::from(i), || Retest::Triangle(p, ray), kernel(p, i));
+                s.offer(|_| u64::from(i), Retest::Triangle(&block, i as usize), kernel(p, i));
             }
-            assert_eq!(s.result().unwrap().0.primitive, brute, "offered {offers:?}");
+            let winner = s.result(|_| ray).unwrap();
+            assert_eq!(winner.hit.primitive, brute, "offered {offers:?}");
+            assert_eq!(winner.vertices(), Some([left, right][brute as usize]));
         }
     }
 }

@@ -167,51 +167,61 @@ fn bvh_matches_brute_force_on_spd_scenes() {
 /// the coinciding faces of two overlapping copies: where ties happen.
 #[test]
 fn bvh_matches_brute_force_where_primitives_tie() {
+    assert_ties_resolved_like_brute_force(None);
+}
+
+/// The same ties inside instances: one mesh shared by two objects under the same
+/// transform (and the single triangles and the sphere under it too), so that the
+/// tied candidates lie in object-space trees and are replayed with the ray carried
+/// into their objects' space.
+#[test]
+fn bvh_matches_brute_force_where_primitives_tie_in_instances() {
+    let m = DMat4::from_translation(DVec3::new(0.3, -0.2, 0.1))
+        * DMat4::from_axis_angle(DVec3::new(0.4, 1.0, -0.3).normalize(), 0.7)
+        * DMat4::from_scale(DVec3::new(1.3, 0.8, 1.1));
+    assert_ties_resolved_like_brute_force(Some(m));
+}
+
+/// Two copies of an icosphere, 40 of its triangles once more as single triangles
+/// and a sphere through them, all under `placement` when given (the copies then
+/// share one mesh: instances); rays at the mesh's edges and vertices (placed as the
+/// mesh is) must get brute force's hit, for every leaf size.
+fn assert_ties_resolved_like_brute_force(placement: Option<DMat4>) {
     let mesh = scene::generate::icosphere(2);
+    let shared = Arc::new(mesh.clone());
+    let object =
+        |shape| Object { name: None, shape, material: 0, transform: placement.and_then(transform), inside_out: false };
     let mut objects: Vec<Object> = (0..2)
-        .map(|_| Object {
-            name: None,
-            shape: Shape::Mesh(Arc::new(mesh.clone())),
-            material: 0,
-            transform: None,
-            inside_out: false,
-        })
+        .map(|_| object(Shape::Mesh(if placement.is_some() { shared.clone() } else { Arc::new(mesh.clone()) })))
         .collect();
     // The same triangles once more as single triangles, and a sphere through them.
     for t in mesh.triangles.iter().take(40) {
-        objects.push(Object {
-            name: None,
-            shape: Shape::Triangle { vertices: t.map(|i| mesh.positions[i as usize]) },
-            material: 0,
-            transform: None,
-            inside_out: false,
-        });
+        objects.push(object(Shape::Triangle { vertices: t.map(|i| mesh.positions[i as usize]) }));
     }
-    objects.push(Object {
-        name: None,
-        shape: Shape::Sphere { center: Vec3::ZERO, radius: 1.0 },
-        material: 0,
-        transform: None,
-        inside_out: false,
-    });
+    objects.push(object(Shape::Sphere { center: Vec3::ZERO, radius: 1.0 }));
     let mut scene = looking_down_z(32);
     scene.objects = objects;
+    let to_world = |p: Vec3| placement.map_or(p, |m| m.transform_point3(p.as_dvec3()).as_vec3());
     let brute = BruteForce::new(&scene);
     let bvhs: Vec<Bvh<'_>> = LEAF_SIZES
         .iter()
         .map(|&leaf_size| Bvh::new(&scene, &BvhOptions { leaf_size, ..BvhOptions::default() }))
         .collect();
+    if placement.is_some() {
+        assert!(bvhs.iter().all(|b| b.summary().instances == scene.objects.len()), "every object an instance");
+    }
     let mut stats = RayStats::default();
     let mut hits = 0;
     for i in 0..30_000u64 {
-        let t = mesh.triangles[(i % mesh.triangles.len() as u64) as usize].map(|v| mesh.positions[v as usize]);
+        let t =
+            mesh.triangles[(i % mesh.triangles.len() as u64) as usize].map(|v| to_world(mesh.positions[v as usize]));
         let s = hash01(i);
         let target = match i % 3 {
             0 => t[0] + s * (t[1] - t[0]),
             1 => t[(i / 3 % 3) as usize],
             _ => t[1] + s * (t[2] - t[1]),
         };
-        let origin = direction(i + 17) * (2.0 + 3.0 * hash01(i + 5));
+        let origin = to_world(Vec3::ZERO) + direction(i + 17) * (2.0 + 3.0 * hash01(i + 5));
         let ray = Ray::new(origin, if i % 2 == 0 { target - origin } else { (target - origin).normalize() });
         let want = brute.intersect(&ray, f32::INFINITY, &mut stats);
         hits += usize::from(want.is_some());
