@@ -69,6 +69,7 @@ use crate::aabb::{Aabb, SlabRay};
 use crate::build::{self, MAX_DEPTH};
 use crate::closest::{Candidate, Retest, Search, band};
 use crate::node_test::{Avx, ChildrenMet, NodeTest, Sse, Traversal};
+use crate::prefetch::prefetch;
 use crate::primitive::{PrimId, Primitive, Slot, shape_primitives};
 use crate::triangle4::{BlockLanes, BlockRay, TriangleBlock};
 use crate::wide::{ChildRef, Node8, WIDTH, collapse};
@@ -258,6 +259,24 @@ impl Tree {
     #[must_use]
     pub fn is_empty(&self) -> bool {
         self.count == 0
+    }
+
+    /// Prefetches the node, or the leaf's first block, of every child in `mask`
+    /// ([`crate::prefetch`]). A branch on the kind, not a select: on coherent rays it
+    /// is predicted, and the select cost them 3–4 %.
+    #[inline(always)]
+    fn prefetch_met(&self, children: &[ChildRef; WIDTH], mask: u32) {
+        let mut m = mask;
+        while m != 0 {
+            let c = children[m.trailing_zeros() as usize & 7];
+            m &= m - 1;
+            let p = if c.is_leaf() {
+                self.blocks.as_ptr().wrapping_add(c.index as usize / 4).cast::<u8>()
+            } else {
+                self.nodes.as_ptr().wrapping_add(c.index as usize).cast::<u8>()
+            };
+            prefetch(p);
+        }
     }
 
     /// The root node, unless the root is a leaf.
@@ -586,6 +605,7 @@ impl<'s> Bvh<'s> {
                     nodes += 1;
                     let n = &tree.nodes[node.index as usize];
                     let met = ray.hit(n, search.cull_distance());
+                    tree.prefetch_met(&n.children, met.mask);
                     (top, node) = match next_children::<ANY>(stack, top, met, &n.children) {
                         Some(next) => next,
                         None => break,

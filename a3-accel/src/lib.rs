@@ -9,6 +9,7 @@
 //!   processor has it (chosen at run time, without `unsafe`);
 //! * [`triangle4`]: a1's watertight triangle test on four triangles at once, bit for bit;
 //! * [`closest`]: keeping the closest hit so that it is *exactly* brute force's;
+//! * [`prefetch`]: asking for a met child's cache lines before traversal reads them;
 //! * [`phong4`]: a2's Phong for four camera rays at once, bit for bit, so that the
 //!   render's shading keeps up with its traversal;
 //! * [`bvh`]: the two-level BVH — instancing of shared and transformed meshes,
@@ -35,6 +36,7 @@ pub mod bvh;
 pub mod closest;
 pub mod node_test;
 pub mod phong4;
+pub mod prefetch;
 pub mod primitive;
 #[cfg(test)]
 mod test_rng;
