@@ -23,7 +23,9 @@
 //! ([`Node8::hit`]; with AVX where the processor has it, [`crate::node_test`], for
 //! which the whole traversal is compiled a second time); the ray goes on into the
 //! nearest child met and the others are pushed, to be skipped when popped if the ray
-//! has meanwhile found a hit nearer than where it would enter them. A leaf's triangles are tested four at a time by
+//! has meanwhile found a hit nearer than where it would enter them; the node or leaf
+//! block of every child met, entered or pushed, is prefetched as soon as the test
+//! names it ([`crate::prefetch`]). A leaf's triangles are tested four at a time by
 //! [`crate::triangle4`] (a1's watertight test in SIMD lanes, bit for bit, with a1's
 //! own kernel for the rare lanes it leaves undecided), and the hits go through
 //! [`crate::closest`], which keeps the result exactly brute force's. An
@@ -1140,7 +1142,7 @@ impl Aggregate for Bvh<'_> {
         Some(resolve_with_vertices(&self.objects[best.hit.object as usize], best.hit, ray, best.vertices()))
     }
 
-    /// A dispatch with no frame of its own, as [`Bvh::nearest_candidate`] is.
+    /// A dispatch with no frame of its own, as `Bvh::nearest_candidate` is.
     fn occluded(&self, ray: &Ray, t_max: f32, stats: &mut RayStats) -> bool {
         if !is_finite(ray, t_max) || self.top.is_empty() {
             return self.occluded_rare(ray, t_max, stats);

@@ -19,7 +19,7 @@
 /// most four lines).
 const LINES: usize = 4;
 
-/// Asks for the [`LINES`] cache lines from `p` on.
+/// Asks for the `LINES` cache lines from `p` on.
 #[inline(always)]
 pub fn prefetch(p: *const u8) {
     #[cfg(target_arch = "x86_64")]

@@ -21,7 +21,7 @@
 //! The binary SAH tree's leaves stay leaves; which of its interior nodes become wide
 //! nodes, and which are flattened into the slots of the wide node above them, is
 //! chosen by the surface area heuristic so that a ray visits the fewest wide nodes
-//! (a small dynamic programme over the binary tree, [`Plan`]): six children of eight
+//! (a small dynamic programme over the binary tree, `Plan`): six children of eight
 //! on average on the bunny, where opening the widest child until there were eight
 //! left 4.5. Unused slots get the inverted box (lo = +∞, hi = −∞), which no ray with a
 //! finite origin and direction meets: on every axis it enters at +∞ and leaves at −∞.
