@@ -5,8 +5,9 @@
 //! ones it pushes, all four lines of each. The one entered next is read at once, but
 //! its address is known before the ordering of the met children and its branches
 //! are resolved, so its lines are on their way earlier; the pushed ones have the
-//! whole subtree's time. On the bunny's incoherent rays, a third more rays a second;
-//! coherent ones find their nodes in the cache and gain little (`docs/speed.md`,
+//! whole subtree's time. Random rays trace 1.35–1.39× as many a second on the bunny
+//! and on its 1.1M-triangle subdivision, the big mesh's camera rays 1.15×; the
+//! bunny's camera rays, whose nodes stay in the cache, gain 3 % (`docs/speed.md`,
 //! fourteenth round).
 //!
 //! A prefetch reads nothing the program sees and cannot fault, whatever the address,
